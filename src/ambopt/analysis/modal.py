@@ -1,0 +1,338 @@
+"""Complex modal analysis of M q̈ + (C + Ω G) q̇ + K q = 0 at a spin speed.
+
+Eigenvalues λ = −ζ ωn ± i ωd.  Reported per mode: natural frequency ωn = |λ|,
+damped frequency ωd = Im λ, damping ratio ζ = −Re λ / |λ|, the API 617
+amplification factor AF = 1 / (2ζ), whirl direction and mode kind.
+
+Whirl: at a node with complex amplitudes (y, z), the orbit's angular momentum
+sign is that of Im(y z̄) for a mode with Im λ > 0; positive means the orbit turns
+from +y to +z, the sense of the spin (+x), i.e. forward whirl.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from ..system.model import System
+
+__all__ = [
+    "ModalResult",
+    "Modes",
+    "classify_kind",
+    "complex_modes",
+    "modal_analysis",
+    "rpm_to_rad_s",
+    "whirl_of",
+]
+
+ZERO_SPEED_PROBE = 1e-3  # rad/s: spin used to resolve whirl of degenerate pairs at rest
+
+
+def rpm_to_rad_s(rpm: float) -> float:
+    """Convert rev/min to rad/s."""
+    return float(rpm) * np.pi / 30.0
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Raw eigen-solution: eigenvalues (1/s) with Im ≥ 0 and displacement shapes (columns)."""
+
+    eigenvalues: NDArray
+    shapes: NDArray
+    all_eigenvalues: NDArray
+
+
+def _dense_eig(M, D, K) -> tuple[NDArray, NDArray]:
+    n = M.shape[0]
+    Md, Dd, Kd = (np.asarray(a.toarray() if sp.issparse(a) else a, dtype=float) for a in (M, D, K))
+    # Standard form with M⁻¹ when M is well conditioned; generalized otherwise.
+    try:
+        cho = sla.cho_factor(Md)
+        MiK = sla.cho_solve(cho, Kd)
+        MiD = sla.cho_solve(cho, Dd)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-MiK, -MiD]])
+        lam, vec = sla.eig(A)
+    except np.linalg.LinAlgError:
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Kd, -Dd]])
+        B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), Md]])
+        lam, vec = sla.eig(A, B)
+    return lam, vec[:n]
+
+
+def _sparse_eig(M, D, K, k: int, sigma: float) -> tuple[NDArray, NDArray]:
+    n = M.shape[0]
+    Z = sp.csr_matrix((n, n))
+    I = sp.identity(n, format="csr")
+    A = sp.bmat([[Z, I], [-K, -D]], format="csc")
+    B = sp.bmat([[I, Z], [Z, M]], format="csc")
+    lam, vec = spla.eigs(A, k=k, M=B, sigma=sigma, which="LM")
+    return lam, vec[:n]
+
+
+def complex_modes(
+    M: Any,
+    C: Any,
+    G: Any,
+    K: Any,
+    speed_rad_s: float,
+    n_modes: int | None = None,
+    dense_limit: int = 1800,
+) -> Modes:
+    """Eigenvalues and displacement shapes, sorted by natural frequency |λ|.
+
+    Parameters
+    ----------
+    M, C, G, K
+        Mass (kg), damping (N·s/m), gyroscopic per unit speed (kg·m²), stiffness (N/m).
+    speed_rad_s
+        Spin speed Ω, rad/s.
+    n_modes
+        With the sparse solver (more than ``dense_limit`` DOFs): how many of the
+        lowest modes to compute.  The dense solver returns all of them.
+    """
+    D = C + speed_rad_s * G
+    n = M.shape[0]
+    if n <= dense_limit or n_modes is None:
+        lam, vec = _dense_eig(M, D, K)
+    else:
+        k = min(2 * n_modes + 16, 2 * n - 2)
+        lam, vec = _sparse_eig(sp.csc_matrix(M), sp.csc_matrix(D), sp.csc_matrix(K), k, -1.0)
+    finite = np.isfinite(lam)
+    lam, vec = lam[finite], vec[:, finite]
+    keep = lam.imag >= -1e-12 * np.maximum(np.abs(lam), 1.0)
+    lam_k, vec_k = lam[keep], vec[:, keep]
+    order = np.argsort(np.abs(lam_k), kind="stable")
+    return Modes(lam_k[order], vec_k[:, order], lam)
+
+
+def classify_kind(shapes: NDArray, mass_diag: NDArray) -> tuple[list[str], NDArray]:
+    """Mode kind ('lateral', 'axial', 'torsional') by M-weighted energy share.
+
+    Returns the labels and the lateral share of each mode (0..1).
+    """
+    w = mass_diag[:, None] * np.abs(shapes) ** 2
+    tot = w.sum(axis=0)
+    tot = np.where(tot > 0, tot, 1.0)
+    ax = w[0::6].sum(axis=0) / tot
+    tor = w[3::6].sum(axis=0) / tot
+    lat = 1.0 - ax - tor
+    kinds = []
+    for a, t, lt in zip(ax, tor, lat, strict=True):
+        kinds.append("lateral" if lt >= max(a, t) else ("axial" if a >= t else "torsional"))
+    return kinds, lat
+
+
+def whirl_of(shape: NDArray, lateral_share: float) -> tuple[str, float]:
+    """Whirl label and ratio in [−1, 1] (+1 circular forward, −1 circular backward).
+
+    Labels: 'forward', 'backward', 'mixed' (significant nodes disagree), 'planar'
+    (straight-line orbits), 'none' (not a lateral mode).
+    """
+    if lateral_share < 0.5:
+        return "none", 0.0
+    y, z = shape[1::6], shape[2::6]
+    a = np.abs(y) ** 2 + np.abs(z) ** 2
+    h = 2.0 * np.imag(y * np.conj(z))
+    if a.sum() <= 0:
+        return "none", 0.0
+    ratio = float(h.sum() / a.sum())
+    sig = a > 1e-3 * a.max()
+    local = h[sig] / a[sig]
+    if np.all(np.abs(local) < 1e-3):
+        return "planar", ratio
+    if np.all(local > -1e-3):
+        return "forward", ratio
+    if np.all(local < 1e-3):
+        return "backward", ratio
+    return "mixed", ratio
+
+
+def _normalize(shapes: NDArray) -> NDArray:
+    """Scale each shape so its largest translational component is 1 (real)."""
+    out = shapes.copy()
+    trans = np.zeros(shapes.shape[0], dtype=bool)
+    for k in (0, 1, 2):
+        trans[k::6] = True
+    for j in range(shapes.shape[1]):
+        v = out[trans, j]
+        i = int(np.argmax(np.abs(v)))
+        if abs(v[i]) > 0:
+            out[:, j] /= v[i]
+    return out
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Modes of the system at one speed, sorted by natural frequency.
+
+    Rigid-body modes (|λ| ≈ 0) and overdamped (real) eigenvalues are counted in
+    ``n_rigid_body`` and ``n_overdamped`` and not listed.  ``max_real_part_per_s``
+    and the stability verdict are over the lateral eigenvalues (listed or not).
+    """
+
+    speed_rpm: float
+    nodes_m: NDArray
+    eigenvalues: NDArray
+    kinds: tuple[str, ...]
+    whirl: tuple[str, ...]
+    whirl_ratio: NDArray
+    shapes: NDArray = field(repr=False)
+    max_real_part_per_s: float = 0.0
+    n_rigid_body: int = 0
+    n_overdamped: int = 0
+
+    @property
+    def natural_frequencies_hz(self) -> NDArray:
+        """Undamped natural frequencies |λ| / 2π, Hz."""
+        return np.abs(self.eigenvalues) / (2 * np.pi)
+
+    @property
+    def damped_natural_frequencies_hz(self) -> NDArray:
+        """Damped natural frequencies Im λ / 2π, Hz."""
+        return self.eigenvalues.imag / (2 * np.pi)
+
+    @property
+    def damping_ratios(self) -> NDArray:
+        """ζ = −Re λ / |λ|."""
+        mag = np.abs(self.eigenvalues)
+        return np.where(mag > 0, -self.eigenvalues.real / np.where(mag > 0, mag, 1.0), 0.0)
+
+    @property
+    def amplification_factors(self) -> NDArray:
+        """API 617 amplification factor 1 / (2ζ) per mode (inf where ζ ≤ 0)."""
+        z = self.damping_ratios
+        with np.errstate(divide="ignore"):
+            return np.where(z > 0, 1.0 / (2.0 * np.where(z > 0, z, 1.0)), np.inf)
+
+    @property
+    def stability(self) -> str:
+        """'stable' (all lateral Re λ < 0), 'marginal' (max Re λ ≈ 0) or 'unstable'."""
+        scale = max(float(np.max(np.abs(self.eigenvalues), initial=1.0)), 1.0)
+        tol = 1e-9 * scale
+        if self.max_real_part_per_s < -tol:
+            return "stable"
+        return "marginal" if self.max_real_part_per_s <= tol else "unstable"
+
+    @property
+    def stable(self) -> bool:
+        """Asymptotically stable in the lateral directions."""
+        return self.stability == "stable"
+
+    @property
+    def max_amplification_factor(self) -> float:
+        """Largest AF over the lateral modes reported."""
+        af = self.amplification_factors[np.array([k == "lateral" for k in self.kinds], bool)]
+        return float(af.max()) if af.size else float("nan")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The `modal` section of results.json (SI; frequencies in Hz)."""
+        return {
+            "speed_rpm": self.speed_rpm,
+            "natural_frequencies_hz": self.natural_frequencies_hz.tolist(),
+            "damped_natural_frequencies_hz": self.damped_natural_frequencies_hz.tolist(),
+            "damping_ratios": self.damping_ratios.tolist(),
+            "amplification_factors": self.amplification_factors.tolist(),
+            "whirl": list(self.whirl),
+            "whirl_ratio": self.whirl_ratio.tolist(),
+            "kind": list(self.kinds),
+            "max_real_part_per_s": self.max_real_part_per_s,
+            "stability": self.stability,
+            "stable": self.stable,
+            "max_amplification_factor": self.max_amplification_factor,
+            "n_rigid_body_modes": self.n_rigid_body,
+            "n_overdamped": self.n_overdamped,
+        }
+
+
+def _select(
+    modes: Modes, mass_diag: NDArray, n_modes: int, max_frequency_hz: float | None
+) -> tuple[NDArray, NDArray, list[str], NDArray, int, float, int]:
+    lam, shp = modes.eigenvalues, modes.shapes
+    scale = max(float(np.max(np.abs(modes.all_eigenvalues), initial=1.0)), 1.0)
+    rigid_tol = max(1e-7 * scale, 1e-4)
+    kinds, lat = classify_kind(shp, mass_diag) if lam.size else ([], np.zeros(0))
+    lateral = np.array([k == "lateral" for k in kinds], bool)
+    rigid = np.abs(lam) < rigid_tol
+    real = np.abs(lam.imag) <= 1e-9 * np.maximum(np.abs(lam), 1.0)
+    # Stability is judged on the lateral modes: axial and torsional motion is
+    # decoupled from the lateral one in this linear model and no radial bearing
+    # acts on it, so its (undamped, or free rigid-body) eigenvalues say nothing
+    # about the bearings.  Conjugates share real parts, so Im >= 0 covers them all.
+    maxre = float(np.max(lam.real[lateral], initial=-np.inf))
+    idx = np.flatnonzero(~rigid & ~real)
+    if max_frequency_hz is not None:
+        idx = idx[np.abs(lam[idx]) / (2 * np.pi) <= max_frequency_hz]
+    idx = idx[:n_modes]
+    n_rigid = int(round(np.count_nonzero(np.abs(modes.all_eigenvalues) < rigid_tol) / 2))
+    n_over = int((real & ~rigid).sum())
+    return lam[idx], shp[:, idx], [kinds[i] for i in idx], lat[idx], n_rigid, maxre, n_over
+
+
+def modal_analysis(
+    system: System,
+    speed_rpm: float | None = None,
+    n_modes: int | None = None,
+    max_frequency_hz: float | None = None,
+) -> ModalResult:
+    """Modes of a system at a spin speed (default: the config's operating speed).
+
+    At rest the whirl of degenerate pairs is undefined; shapes and whirl are then
+    taken at a probe spin of 1e-3 rad/s (the limit Ω → 0⁺), frequencies at Ω = 0.
+    """
+    cfg = system.config
+    rpm = cfg.operating.speed_rpm if speed_rpm is None else float(speed_rpm)
+    n_modes = cfg.analysis.n_modes if n_modes is None else n_modes
+    fmax = cfg.analysis.max_frequency_hz if max_frequency_hz is None else max_frequency_hz
+    return modes_at_speed(
+        system.M, system.C, system.G, system.K, rpm, n_modes, fmax, system.rotor.nodes
+    )
+
+
+def modes_at_speed(
+    M: Any,
+    C: Any,
+    G: Any,
+    K: Any,
+    speed_rpm: float,
+    n_modes: int,
+    max_frequency_hz: float | None,
+    nodes_m: NDArray,
+) -> ModalResult:
+    """`modal_analysis` on explicit matrices (see there)."""
+    omega = rpm_to_rad_s(speed_rpm)
+    mass_diag = np.asarray(M.diagonal() if sp.issparse(M) else np.diag(M), dtype=float)
+    n_req = n_modes + 12
+    modes = complex_modes(M, C, G, K, omega, n_req)
+    lam, shp, kinds, lat, n_rigid, maxre, n_over = _select(
+        modes, mass_diag, n_modes, max_frequency_hz
+    )
+    has_gyro = (G.count_nonzero() if sp.issparse(G) else np.count_nonzero(G)) > 0
+    if omega == 0.0 and has_gyro and lam.size:
+        probe = complex_modes(M, C, G, K, ZERO_SPEED_PROBE, n_req)
+        lam_p, shp_p, kinds_p, lat_p, *_ = _select(probe, mass_diag, n_modes, max_frequency_hz)
+        if lam_p.size == lam.size:
+            shp, kinds, lat = shp_p, kinds_p, lat_p
+    whirl, ratio = [], []
+    for j in range(lam.size):
+        w, r = whirl_of(shp[:, j], float(lat[j]))
+        whirl.append(w)
+        ratio.append(r)
+    return ModalResult(
+        speed_rpm=float(speed_rpm),
+        nodes_m=np.asarray(nodes_m, float),
+        eigenvalues=lam,
+        kinds=tuple(kinds),
+        whirl=tuple(whirl),
+        whirl_ratio=np.array(ratio),
+        shapes=_normalize(shp),
+        max_real_part_per_s=maxre,
+        n_rigid_body=n_rigid,
+        n_overdamped=n_over,
+    )

@@ -1,0 +1,43 @@
+"""High-level API mirroring the CLI: load a config, analyze it, get frozen results.
+
+>>> import ambopt
+>>> cfg = ambopt.load_config(ambopt.example_path("homb_rotor"))   # doctest: +SKIP
+>>> res = ambopt.analyze(cfg)                                       # doctest: +SKIP
+>>> res.modal.natural_frequencies_hz[:4]                            # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .analysis.campbell import campbell
+from .analysis.modal import modal_analysis
+from .config.loader import load_config
+from .config.schema import SystemConfig
+from .results import AnalysisResults, bearings_list, geometry_dict, rotor_summary
+from .system.model import build_system
+
+__all__ = ["analyze"]
+
+
+def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
+    """Run every analysis the config asks for (modal at the operating speed, Campbell).
+
+    Parameters
+    ----------
+    config
+        A validated config, or the path of a TOML config.
+    """
+    cfg = config if isinstance(config, SystemConfig) else load_config(config)
+    system = build_system(cfg)
+    modal = modal_analysis(system)
+    camp = campbell(system) if cfg.analysis.campbell else None
+    return AnalysisResults(
+        name=cfg.name,
+        rotor=rotor_summary(system),
+        bearings=tuple(bearings_list(system)),
+        modal=modal,
+        campbell=camp,
+        geometry=geometry_dict(system),
+        n_mode_shapes=cfg.analysis.n_mode_shape_plots,
+    )

@@ -1,0 +1,130 @@
+"""Command line: thin layer that parses, loads, calls the API and saves.
+
+Exit codes: 0 success, 2 bad input (config, paths, arguments), 1 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from .config import ConfigError, example_names, example_text, load_config
+
+__all__ = ["main"]
+
+
+class UsageError(Exception):
+    """Bad input that is not a config problem (missing folder, unknown example)."""
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from .api import analyze
+    from .report import render, write_results
+
+    cfg = load_config(args.config)
+    out = Path(args.out or f"out/{cfg.name}")
+    t0 = time.perf_counter()
+    print(f"analyzing {cfg.name} ({cfg.n_nodes} nodes) ...", flush=True)
+    res = analyze(cfg).to_dict()
+    write_results(res, out)
+    files = render(res, out)
+    dt = time.perf_counter() - t0
+    modal = res["modal"]
+    freqs = ", ".join(f"{f:.2f}" for f in modal["natural_frequencies_hz"][:6])
+    print(f"  rotor mass {res['rotor']['mass_kg']:.2f} kg, length {res['rotor']['length_m']:.3f} m")
+    print(f"  modes at {modal['speed_rpm']:.0f} rpm (Hz): {freqs}; {modal['stability']}")
+    print(f"  wrote {out / 'results.json'} and {len(files)} files in {dt:.1f} s")
+    print(f"  report: {out / 'report.html'}")
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    cfg = load_config(args.config)
+    print(f"{args.config}: valid ({cfg.name}: {cfg.n_nodes} nodes, {len(cfg.bearings)} bearings)")
+    return 0
+
+
+def _cmd_example(args: argparse.Namespace) -> int:
+    if args.list or not args.name:
+        for n in example_names():
+            print(n)
+        return 0
+    try:
+        text = example_text(args.name)
+    except KeyError as exc:
+        raise UsageError(str(exc.args[0])) from None
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(text, encoding="utf-8")
+        print(f"wrote {args.out}")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from .report import read_results, render
+
+    d = Path(args.dir)
+    if not (d / "results.json").is_file():
+        raise UsageError(f"{d}: no results.json here (run `ambopt analyze CONFIG --out {d}`)")
+    files = render(read_results(d), d)
+    print(f"rendered {len(files)} files in {d}; report: {d / 'report.html'}")
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="ambopt",
+        description="Model, simulate and optimize flexible rotors on active magnetic bearings.",
+    )
+    sub = p.add_subparsers(dest="command", required=True)
+    a = sub.add_parser("analyze", help="analyze a config: results.json, plots, report.html")
+    a.add_argument("config", help="TOML config file")
+    a.add_argument("--out", help="output folder (default out/NAME)")
+    a.set_defaults(func=_cmd_analyze)
+    v = sub.add_parser("validate", help="check a config; exit 0, or list every problem, exit 2")
+    v.add_argument("config")
+    v.set_defaults(func=_cmd_validate)
+    e = sub.add_parser("example", help="write a shipped example config")
+    e.add_argument("name", nargs="?")
+    e.add_argument("--out", help="file to write (default: standard output)")
+    e.add_argument("--list", action="store_true", help="list the shipped examples")
+    e.set_defaults(func=_cmd_example)
+    r = sub.add_parser("report", help="(re)render plots and report.html from a results folder")
+    r.add_argument("dir")
+    r.set_defaults(func=_cmd_report)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the `ambopt` command; returns the exit code."""
+    args = _parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except ConfigError as exc:
+        print(exc.report(), file=sys.stderr)
+        return 2
+    except UsageError as exc:
+        print(f"ambopt: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ambopt: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # an internal error: say so plainly, traceback on request
+        if os.environ.get("AMBOPT_DEBUG"):
+            raise
+        print(
+            f"ambopt: internal error: {type(exc).__name__}: {exc}\n"
+            "(set AMBOPT_DEBUG=1 for the traceback, and please report it)",
+            file=sys.stderr,
+        )
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

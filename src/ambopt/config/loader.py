@@ -1,0 +1,120 @@
+"""Load and validate configs; turn every problem into a message that names its field.
+
+This is the only place that reads config files.  It raises :class:`ConfigError`,
+which the CLI reports with exit code 2 and no traceback.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from .schema import SystemConfig
+
+__all__ = ["ConfigError", "apply_overrides", "load_config", "parse_config"]
+
+
+class ConfigError(ValueError):
+    """Invalid input; ``problems`` holds one line per problem (field path: message)."""
+
+    def __init__(self, source: str, problems: list[str]) -> None:
+        self.source = source
+        self.problems = problems
+        super().__init__(f"{source}: " + "; ".join(problems))
+
+    def report(self) -> str:
+        """Multi-line human-readable report."""
+        lines = [f"{self.source}: {len(self.problems)} problem(s)"]
+        lines += [f"  - {p}" for p in self.problems]
+        return "\n".join(lines)
+
+
+def _format_validation_error(err: ValidationError) -> list[str]:
+    out = []
+    for e in err.errors(include_url=False):
+        loc = ".".join(str(p) for p in e["loc"])
+        msg = e["msg"]
+        if msg.startswith("Value error, "):
+            msg = msg[len("Value error, ") :]
+        if e["type"] == "extra_forbidden":
+            msg = "unknown key (not part of the schema; check its spelling)"
+        elif "input" in e and e["type"] not in ("missing",) and not isinstance(
+            e["input"], (dict, list)
+        ):
+            msg = f"{msg} (got {e['input']!r})"
+        out.append(f"{loc}: {msg}" if loc else msg)
+    return out
+
+
+def parse_config(data: Mapping[str, Any], source: str = "<config>") -> SystemConfig:
+    """Validate a config given as a mapping (already parsed TOML).
+
+    Raises
+    ------
+    ConfigError
+        With one line per problem, each naming the field path and the allowed range.
+    """
+    try:
+        return SystemConfig.model_validate(dict(data))
+    except ValidationError as err:
+        raise ConfigError(source, _format_validation_error(err)) from None
+
+
+def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> SystemConfig:
+    """Read a TOML config file, apply optional dotted-path overrides and validate it.
+
+    Parameters
+    ----------
+    path
+        TOML file.
+    overrides
+        ``{"operating.speed_rpm": 3600, "bearings.0.kyy_N_per_m": 1e6}``: values set
+        before validation (list items by index).
+    """
+    p = Path(path)
+    src = str(p)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(src, ["file not found"]) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(src, [f"cannot read file: {exc}"]) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(src, [f"malformed TOML: {exc}"]) from None
+    if overrides:
+        data = _set_paths(data, overrides, src)
+    return parse_config(data, src)
+
+
+def apply_overrides(config: SystemConfig, overrides: Mapping[str, Any]) -> SystemConfig:
+    """Return a new validated config with dotted-path values replaced."""
+    data = config.model_dump(mode="python", exclude_unset=False)
+    return parse_config(_set_paths(data, overrides, "<overrides>"), f"{config.name} (overridden)")
+
+
+def _set_paths(data: dict[str, Any], overrides: Mapping[str, Any], src: str) -> dict[str, Any]:
+    out = copy.deepcopy(data)
+    problems = []
+    for path, value in overrides.items():
+        keys = path.split(".")
+        node: Any = out
+        try:
+            for k in keys[:-1]:
+                node = node[int(k)] if isinstance(node, list) else node.setdefault(k, {})
+            last = keys[-1]
+            if isinstance(node, list):
+                node[int(last)] = value
+            else:
+                node[last] = value
+        except (IndexError, ValueError, TypeError, AttributeError):
+            problems.append(f"{path}: no such place in the config")
+    if problems:
+        raise ConfigError(src, problems)
+    return out

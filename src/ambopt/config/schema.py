@@ -1,0 +1,377 @@
+"""Pydantic schema of an ambopt system config (one design = one config).
+
+Every quantity is SI and every key names its unit (``length_m``, ``mass_kg``,
+``youngs_modulus_Pa``).  Node numbers in configs and results are 1-based, as in
+the reference dissertation; the numerical core works 0-based.
+
+Unknown keys are rejected (``extra="forbid"``) and every bound is stated in the
+field so that a validation error names both the field path and the allowed range.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+__all__ = [
+    "AnalysisConfig",
+    "Bearing",
+    "DampingConfig",
+    "Disk",
+    "LinearBearing",
+    "Material",
+    "OperatingConfig",
+    "PointMass",
+    "RotorConfig",
+    "Sensor",
+    "ShaftSection",
+    "SupportConfig",
+    "SystemConfig",
+]
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class _Strict(BaseModel):
+    """Base: unknown keys forbidden, values immutable, NaN/inf refused."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class Material(_Strict):
+    """Isotropic linear-elastic material.
+
+    Give ``shear_modulus_Pa`` or ``poisson_ratio`` (or both); the missing one is
+    derived from E = 2 G (1 + ν).  ν is also used by the Cowper shear coefficient.
+    """
+
+    density_kg_per_m3: NonNegFloat = Field(description="mass density, kg/m³ (0 for a massless shaft)")
+    youngs_modulus_Pa: PositiveFloat
+    shear_modulus_Pa: PositiveFloat | None = None
+    poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5)] | None = None
+
+    @model_validator(mode="after")
+    def _elastic_pair(self) -> Material:
+        if self.shear_modulus_Pa is None and self.poisson_ratio is None:
+            raise ValueError("give shear_modulus_Pa (> 0) or poisson_ratio (-1 < ν < 0.5)")
+        if self.shear_modulus_Pa is not None:
+            nu = self.youngs_modulus_Pa / (2.0 * self.shear_modulus_Pa) - 1.0
+            if not -1.0 < nu < 0.5:
+                raise ValueError(
+                    f"E/(2G) - 1 = {nu:.4g} is no Poisson ratio: need "
+                    "shear_modulus_Pa > youngs_modulus_Pa / 3 (i.e. -1 < ν < 0.5)"
+                )
+        return self
+
+    @property
+    def G(self) -> float:
+        """Shear modulus, Pa."""
+        if self.shear_modulus_Pa is not None:
+            return self.shear_modulus_Pa
+        assert self.poisson_ratio is not None
+        return self.youngs_modulus_Pa / (2.0 * (1.0 + self.poisson_ratio))
+
+    @property
+    def nu(self) -> float:
+        """Poisson ratio (given, or derived from E and G)."""
+        if self.poisson_ratio is not None:
+            return self.poisson_ratio
+        return self.youngs_modulus_Pa / (2.0 * self.G) - 1.0
+
+
+class ShaftSection(_Strict):
+    """A cylindrical (optionally hollow) length of shaft of one material.
+
+    ``mass_outer_diameter_m`` lets a section carry non-structural material
+    (lamination stacks, sleeves, magnets): it adds mass and inertia of the same
+    density out to that diameter without adding stiffness.
+    """
+
+    name: str = ""
+    length_m: PositiveFloat
+    outer_diameter_m: PositiveFloat
+    inner_diameter_m: NonNegFloat = 0.0
+    material: str
+    n_elements: Annotated[int, Field(ge=1, le=2000)] | None = None
+    mass_outer_diameter_m: PositiveFloat | None = None
+
+    @model_validator(mode="after")
+    def _diameters(self) -> ShaftSection:
+        if self.inner_diameter_m >= self.outer_diameter_m:
+            raise ValueError(
+                f"inner_diameter_m ({self.inner_diameter_m}) must be < outer_diameter_m "
+                f"({self.outer_diameter_m})"
+            )
+        if self.mass_outer_diameter_m is not None and (
+            self.mass_outer_diameter_m <= self.inner_diameter_m
+        ):
+            raise ValueError("mass_outer_diameter_m must be > inner_diameter_m")
+        return self
+
+
+class DampingConfig(_Strict):
+    """Structural damping of the shaft.
+
+    ``rayleigh``: C = α M + β K_shaft from two (ζ, ω) pairs (reference § 4.4).
+    ``modal``: ratios applied to the elastic modes of the free-free, non-spinning
+    shaft (degenerate pairs share one ratio; the last ratio is repeated).
+    """
+
+    model: Literal["none", "rayleigh", "modal"] = "none"
+    pairs: list[tuple[Annotated[float, Field(ge=0, lt=1)], PositiveFloat]] = Field(
+        default_factory=list,
+        description="rayleigh: [[zeta, omega_rad_per_s], [zeta, omega_rad_per_s]]",
+    )
+    ratios: list[Annotated[float, Field(ge=0, lt=1)]] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> DampingConfig:
+        if self.model == "rayleigh":
+            if len(self.pairs) != 2:
+                raise ValueError("rayleigh damping needs exactly two pairs [zeta, omega_rad_per_s]")
+            if math.isclose(self.pairs[0][1], self.pairs[1][1], rel_tol=1e-9):
+                raise ValueError("rayleigh damping needs two different frequencies")
+        elif self.pairs:
+            raise ValueError("pairs is only used with model = 'rayleigh'")
+        if self.model == "modal" and not self.ratios:
+            raise ValueError("modal damping needs ratios = [zeta_1, zeta_2, ...]")
+        if self.model != "modal" and self.ratios:
+            raise ValueError("ratios is only used with model = 'modal'")
+        return self
+
+
+class RotorConfig(_Strict):
+    """The shaft: sections and mesh, element options, structural damping."""
+
+    sections: list[ShaftSection] = Field(min_length=1)
+    node_positions_m: list[FiniteFloat] | None = Field(
+        default=None,
+        description="explicit mesh: increasing positions from 0 to the total length that "
+        "include every section boundary (then sections give no n_elements)",
+    )
+    mass_matrix: Literal["consistent", "lumped"] = "consistent"
+    shear_coefficient: Literal["cowper"] | PositiveFloat = "cowper"
+    shear_deformation: bool = True
+    rotary_inertia: bool = True
+    gyroscopic: bool = True
+    damping: DampingConfig = DampingConfig()
+
+    @property
+    def length_m(self) -> float:
+        """Total shaft length, m."""
+        return float(sum(s.length_m for s in self.sections))
+
+    @model_validator(mode="after")
+    def _mesh(self) -> RotorConfig:
+        if self.node_positions_m is None:
+            return self
+        given = [i for i, s in enumerate(self.sections) if s.n_elements is not None]
+        if given:
+            raise ValueError(
+                f"sections {given} give n_elements although node_positions_m is set; use one"
+            )
+        nodes = self.node_positions_m
+        if len(nodes) < 2:
+            raise ValueError("node_positions_m needs at least 2 positions")
+        if any(b <= a for a, b in zip(nodes, nodes[1:], strict=False)):
+            raise ValueError("node_positions_m must increase strictly")
+        total = self.length_m
+        tol = 1e-9 * max(total, 1.0)
+        if abs(nodes[0]) > tol or abs(nodes[-1] - total) > tol:
+            raise ValueError(
+                f"node_positions_m must run from 0 to the total section length {total:.9g} m"
+            )
+        x = 0.0
+        for i, s in enumerate(self.sections[:-1]):
+            x += s.length_m
+            if min(abs(n - x) for n in nodes) > tol:
+                raise ValueError(f"node_positions_m lacks the end of section {i} at {x:.9g} m")
+        return self
+
+    def mesh_nodes(self) -> list[float]:
+        """Node positions along the axis, m (from the sections or the explicit list)."""
+        if self.node_positions_m is not None:
+            return list(self.node_positions_m)
+        nodes = [0.0]
+        x = 0.0
+        for s in self.sections:
+            n = s.n_elements or 1
+            for k in range(1, n + 1):
+                nodes.append(x + s.length_m * k / n)
+            x += s.length_m
+        return nodes
+
+
+class Disk(_Strict):
+    """A rigid disk at a node, by its inertias or by its geometry.
+
+    By inertias: ``mass_kg``, ``polar_inertia_kg_m2``, ``transverse_inertia_kg_m2``
+    (about its own centre).  By geometry: ``outer_diameter_m``, ``inner_diameter_m``,
+    ``width_m`` and ``material`` (a name from ``materials``).
+    """
+
+    name: str = ""
+    node: Annotated[int, Field(ge=1)]
+    mass_kg: NonNegFloat | None = None
+    polar_inertia_kg_m2: NonNegFloat | None = None
+    transverse_inertia_kg_m2: NonNegFloat | None = None
+    outer_diameter_m: PositiveFloat | None = None
+    inner_diameter_m: NonNegFloat | None = None
+    width_m: PositiveFloat | None = None
+    material: str | None = None
+
+    @model_validator(mode="after")
+    def _one_way(self) -> Disk:
+        inert = (self.mass_kg, self.polar_inertia_kg_m2, self.transverse_inertia_kg_m2)
+        geom = (self.outer_diameter_m, self.width_m, self.material)
+        by_inertia = any(v is not None for v in inert)
+        by_geometry = any(v is not None for v in geom) or self.inner_diameter_m is not None
+        if by_inertia and by_geometry:
+            raise ValueError("give a disk either by inertias or by geometry, not both")
+        if by_inertia and any(v is None for v in inert):
+            raise ValueError(
+                "a disk by inertias needs mass_kg, polar_inertia_kg_m2 and transverse_inertia_kg_m2"
+            )
+        if not by_inertia:
+            if any(v is None for v in geom):
+                raise ValueError(
+                    "a disk by geometry needs outer_diameter_m, width_m and material "
+                    "(inner_diameter_m defaults to 0)"
+                )
+            assert self.outer_diameter_m is not None
+            if (self.inner_diameter_m or 0.0) >= self.outer_diameter_m:
+                raise ValueError("inner_diameter_m must be < outer_diameter_m")
+        return self
+
+
+class PointMass(_Strict):
+    """A concentrated mass without rotary inertia at a node."""
+
+    name: str = ""
+    node: Annotated[int, Field(ge=1)]
+    mass_kg: NonNegFloat
+
+
+class LinearBearing(_Strict):
+    """A linear spring–damper between a rotor node and ground (y, z directions).
+
+    Force on the rotor: F = −k·u − c·u̇ with the 2×2 matrices [[yy, yz], [zy, zz]].
+    Negative stiffness is allowed (an uncontrolled biased AMB has one).
+    """
+
+    type: Literal["linear"] = "linear"
+    name: str
+    node: Annotated[int, Field(ge=1)]
+    kyy_N_per_m: FiniteFloat
+    kzz_N_per_m: FiniteFloat
+    kyz_N_per_m: FiniteFloat = 0.0
+    kzy_N_per_m: FiniteFloat = 0.0
+    cyy_N_s_per_m: FiniteFloat = 0.0
+    czz_N_s_per_m: FiniteFloat = 0.0
+    cyz_N_s_per_m: FiniteFloat = 0.0
+    czy_N_s_per_m: FiniteFloat = 0.0
+
+
+# Later issues add actuator types here (heteropolar, homopolar) as a union on `type`.
+Bearing = LinearBearing
+
+
+class Sensor(_Strict):
+    """A displacement sensor pair (y and z) at a node, serving one bearing."""
+
+    name: str
+    node: Annotated[int, Field(ge=1)]
+    bearing: str
+
+
+class SupportConfig(_Strict):
+    """Bearing support (foundation).  Rigid for now; the closed-loop issue adds flexible."""
+
+    type: Literal["rigid"] = "rigid"
+
+
+class OperatingConfig(_Strict):
+    """Operating speed and the speed range of speed-dependent analyses (rpm at the edge)."""
+
+    speed_rpm: NonNegFloat = 0.0
+    speed_range_rpm: tuple[NonNegFloat, PositiveFloat] | None = None
+    n_speeds: Annotated[int, Field(ge=2, le=1000)] = 31
+
+    @field_validator("speed_range_rpm")
+    @classmethod
+    def _ordered(cls, v: tuple[float, float] | None) -> tuple[float, float] | None:
+        if v is not None and not v[0] < v[1]:
+            raise ValueError("speed_range_rpm must be [min, max] with 0 <= min < max")
+        return v
+
+
+class AnalysisConfig(_Strict):
+    """What `analyze` computes and reports."""
+
+    n_modes: Annotated[int, Field(ge=1, le=200)] = 8
+    max_frequency_hz: PositiveFloat | None = None
+    campbell: bool = True
+    n_mode_shape_plots: Annotated[int, Field(ge=0, le=12)] = 4
+
+
+class SystemConfig(_Strict):
+    """One design: rotor, attached masses, bearings, sensors, support, operating point."""
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    materials: dict[str, Material] = Field(min_length=1)
+    rotor: RotorConfig
+    disks: list[Disk] = Field(default_factory=list)
+    point_masses: list[PointMass] = Field(default_factory=list)
+    bearings: list[Bearing] = Field(default_factory=list)
+    sensors: list[Sensor] = Field(default_factory=list)
+    support: SupportConfig = SupportConfig()
+    operating: OperatingConfig = OperatingConfig()
+    analysis: AnalysisConfig = AnalysisConfig()
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of FE nodes of the shaft mesh."""
+        return len(self.rotor.mesh_nodes())
+
+    @model_validator(mode="after")
+    def _references(self) -> SystemConfig:
+        problems: list[str] = []
+        names = set(self.materials)
+        for i, s in enumerate(self.rotor.sections):
+            if s.material not in names:
+                problems.append(
+                    f"rotor.sections.{i}.material: unknown material {s.material!r} "
+                    f"(defined: {sorted(names)})"
+                )
+        for i, d in enumerate(self.disks):
+            if d.material is not None and d.material not in names:
+                problems.append(
+                    f"disks.{i}.material: unknown material {d.material!r} (defined: {sorted(names)})"
+                )
+        n = self.n_nodes
+        for group, items in (
+            ("disks", self.disks),
+            ("point_masses", self.point_masses),
+            ("bearings", self.bearings),
+            ("sensors", self.sensors),
+        ):
+            for i, item in enumerate(items):
+                if item.node > n:
+                    problems.append(f"{group}.{i}.node: {item.node} is out of range 1..{n}")
+        bnames = [b.name for b in self.bearings]
+        dup = sorted({b for b in bnames if bnames.count(b) > 1})
+        if dup:
+            problems.append(f"bearings: duplicate names {dup}")
+        for i, s in enumerate(self.sensors):
+            if s.bearing not in bnames:
+                problems.append(
+                    f"sensors.{i}.bearing: unknown bearing {s.bearing!r} (defined: {bnames})"
+                )
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self

@@ -1,0 +1,120 @@
+"""Write results.json and render PNG plots and report.html from it.
+
+`render` needs only the saved results dict, so `ambopt report DIR` redraws a
+results folder without recomputing anything.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from pathlib import Path
+from typing import Any
+
+from . import plots
+
+__all__ = ["read_results", "render", "write_results"]
+
+RESULTS_FILE = "results.json"
+
+
+def write_results(results: dict[str, Any], out_dir: str | Path) -> Path:
+    """Write ``results`` (already JSON-clean) to ``out_dir/results.json``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    p = out / RESULTS_FILE
+    tmp = p.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(results, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    tmp.replace(p)
+    return p
+
+
+def read_results(out_dir: str | Path) -> dict[str, Any]:
+    """Read ``out_dir/results.json``."""
+    return json.loads((Path(out_dir) / RESULTS_FILE).read_text(encoding="utf-8"))
+
+
+def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
+    """Draw every plot the results support and write report.html; return the files."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files: list[Path] = []
+    if "geometry" in results:
+        fig = plots.rotor_profile_figure(results["geometry"], f"{results['name']}: rotor profile")
+        files.append(plots.save_figure(fig, out / "rotor_profile.png"))
+    if "mode_shapes" in results and results["mode_shapes"]["modes"]:
+        fig = plots.mode_shapes_figure(results["mode_shapes"], len(results["mode_shapes"]["modes"]))
+        files.append(plots.save_figure(fig, out / "mode_shapes.png"))
+    if "campbell" in results:
+        speed = results.get("modal", {}).get("speed_rpm")
+        fig = plots.campbell_figure(results["campbell"], speed)
+        files.append(plots.save_figure(fig, out / "campbell.png"))
+    page = out / "report.html"
+    page.write_text(_html(results, [f.name for f in files]), encoding="utf-8")
+    files.append(page)
+    return files
+
+
+def _fmt(v: Any, digits: int = 5) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}"
+    return html.escape(str(v))
+
+
+def _table(rows: list[list[Any]], head: list[str]) -> str:
+    h = "".join(f"<th>{html.escape(c)}</th>" for c in head)
+    body = "".join("<tr>" + "".join(f"<td>{_fmt(c)}</td>" for c in r) + "</tr>" for r in rows)
+    return f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _html(res: dict[str, Any], images: list[str]) -> str:
+    parts = [f"<h1>ambopt analysis: {html.escape(res['name'])}</h1>"]
+    rotor = res.get("rotor", {})
+    if rotor:
+        parts.append("<h2>Rotor</h2>")
+        parts.append(_table([[k, v] for k, v in rotor.items()], ["quantity", "value (SI)"]))
+    if res.get("bearings"):
+        parts.append("<h2>Bearings</h2>")
+        rows = [
+            [b["name"], b["node"], b["type"], str(b.get("stiffness_N_per_m")),
+             str(b.get("damping_N_s_per_m"))]
+            for b in res["bearings"]
+        ]
+        parts.append(_table(rows, ["name", "node", "type", "k (N/m)", "c (N·s/m)"]))
+    modal = res.get("modal")
+    if modal:
+        parts.append(
+            f"<h2>Modes at {_fmt(modal['speed_rpm'])} rpm</h2><p>stability: "
+            f"<b>{html.escape(modal['stability'])}</b>, max real part "
+            f"{_fmt(modal['max_real_part_per_s'])} 1/s, max amplification factor "
+            f"{_fmt(modal['max_amplification_factor'])}</p>"
+        )
+        rows = [
+            [i + 1, modal["natural_frequencies_hz"][i], modal["damped_natural_frequencies_hz"][i],
+             modal["damping_ratios"][i], modal["amplification_factors"][i], modal["kind"][i],
+             modal["whirl"][i]]
+            for i in range(len(modal["natural_frequencies_hz"]))
+        ]
+        parts.append(_table(rows, ["mode", "fn (Hz)", "fd (Hz)", "ζ", "AF", "kind", "whirl"]))
+    camp = res.get("campbell")
+    if camp and camp.get("synchronous_crossings"):
+        parts.append("<h2>Synchronous (1X) crossings of the Campbell diagram</h2>")
+        rows = [[c["speed_rpm"], c["frequency_hz"], c["kind"], c["whirl"]]
+                for c in camp["synchronous_crossings"]]
+        parts.append(_table(rows, ["speed (rpm)", "frequency (Hz)", "kind", "whirl"]))
+    for img in images:
+        parts.append(f'<figure><img src="{html.escape(img)}" alt="{html.escape(img)}">'
+                     f"<figcaption>{html.escape(img)}</figcaption></figure>")
+    style = (
+        "body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+        "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;"
+        "padding:3px 8px;font-size:90%;text-align:right}th{background:#eef}"
+        "img{max-width:100%}figure{margin:1.5em 0}"
+    )
+    return (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+        f"<title>ambopt: {html.escape(res['name'])}</title><style>{style}</style></head>"
+        f"<body>{''.join(parts)}</body></html>\n"
+    )

@@ -1,0 +1,180 @@
+"""Frozen result objects of `analyze` and their JSON form (the results.json contract).
+
+``to_dict()`` gives plain JSON types: NaN and ±inf become ``None`` (JSON has no
+such numbers), node numbers are 1-based, units are SI with frequencies in Hz.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .analysis.campbell import CampbellResult
+from .analysis.modal import ModalResult
+from .system.model import System
+
+__all__ = ["AnalysisResults", "RotorSummary", "clean_json", "geometry_dict", "rotor_summary"]
+
+
+def clean_json(obj: Any) -> Any:
+    """Recursively convert numpy types to Python and non-finite floats to None."""
+    if isinstance(obj, dict):
+        return {str(k): clean_json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [clean_json(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return clean_json(obj.tolist())
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+@dataclass(frozen=True)
+class RotorSummary:
+    """Mass properties and mesh size of the rotor (SI)."""
+
+    mass_kg: float
+    length_m: float
+    n_nodes: int
+    n_dof: int
+    n_elements: int
+    centre_of_mass_m: float
+    polar_inertia_kg_m2: float
+    transverse_inertia_kg_m2: float
+    shaft_mass_kg: float
+    attached_mass_kg: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The `rotor` section of results.json."""
+        return dict(self.__dict__)
+
+
+def rotor_summary(system: System) -> RotorSummary:
+    """Mass, length, mesh and inertias (about the centre of mass) of the system's rotor."""
+    r = system.rotor
+    ip, it = r.inertias()
+    attached = float(sum(d.mass for d in r.disks))
+    return RotorSummary(
+        mass_kg=r.mass,
+        length_m=r.length,
+        n_nodes=r.n_nodes,
+        n_dof=r.n_dof,
+        n_elements=r.n_nodes - 1,
+        centre_of_mass_m=r.centre_of_mass(),
+        polar_inertia_kg_m2=ip,
+        transverse_inertia_kg_m2=it,
+        shaft_mass_kg=r.mass - attached,
+        attached_mass_kg=attached,
+    )
+
+
+def geometry_dict(system: System) -> dict[str, Any]:
+    """Everything needed to redraw the rotor profile from results.json alone."""
+    r = system.rotor
+    cfg = system.config
+    return {
+        "nodes_m": r.nodes.tolist(),
+        "element_outer_diameter_m": r.outer_diameter.tolist(),
+        "element_inner_diameter_m": r.inner_diameter.tolist(),
+        "element_mass_outer_diameter_m": r.mass_outer_diameter.tolist(),
+        "disks": [
+            {
+                "name": d.name,
+                "node": d.node + 1,
+                "mass_kg": d.mass,
+                "outer_diameter_m": d.outer_diameter,
+                "width_m": d.width,
+            }
+            for d in r.disks
+        ],
+        "bearings": [{"name": b.name, "node": b.node} for b in cfg.bearings],
+        "sensors": [{"name": s.name, "node": s.node, "bearing": s.bearing} for s in cfg.sensors],
+    }
+
+
+def bearings_list(system: System) -> list[dict[str, Any]]:
+    """The `bearings` section: one entry per bearing (actuator keys None for linear ones)."""
+    out = []
+    for b in system.bearings:
+        out.append(
+            {
+                "name": b.name,
+                "node": b.node + 1,
+                "type": b.type,
+                "stiffness_N_per_m": b.k.tolist(),
+                "damping_N_s_per_m": b.c.tolist(),
+                "position_stiffness_N_per_m": None,
+                "current_stiffness_N_per_A": None,
+                "bias_flux_density_T": None,
+                "load_capacity_N": None,
+                "mass_kg": None,
+                "coil_resistance_ohm": None,
+                "coil_inductance_H": None,
+            }
+        )
+    return out
+
+
+def mode_shapes_dict(modal: ModalResult, n: int) -> dict[str, Any]:
+    """Shapes of the first ``n`` modes at the nodes (y, z real and imaginary parts)."""
+    modes = []
+    for j in range(min(n, modal.eigenvalues.size)):
+        v = modal.shapes[:, j]
+        modes.append(
+            {
+                "index": j,
+                "frequency_hz": float(modal.damped_natural_frequencies_hz[j]),
+                "damping_ratio": float(modal.damping_ratios[j]),
+                "whirl": modal.whirl[j],
+                "kind": modal.kinds[j],
+                "y_real": v[1::6].real.tolist(),
+                "y_imag": v[1::6].imag.tolist(),
+                "z_real": v[2::6].real.tolist(),
+                "z_imag": v[2::6].imag.tolist(),
+                "x_real": v[0::6].real.tolist(),
+                "tx_real": v[3::6].real.tolist(),
+            }
+        )
+    return {"speed_rpm": modal.speed_rpm, "nodes_m": modal.nodes_m.tolist(), "modes": modes}
+
+
+@dataclass(frozen=True)
+class AnalysisResults:
+    """Everything `ambopt analyze` computes for one config."""
+
+    name: str
+    rotor: RotorSummary
+    bearings: tuple[dict[str, Any], ...]
+    modal: ModalResult
+    campbell: CampbellResult | None
+    geometry: dict[str, Any]
+    n_mode_shapes: int = 4
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict of the results.json contract (plus geometry and shapes)."""
+        d: dict[str, Any] = {
+            "name": self.name,
+            "ambopt_version": _version(),
+            "rotor": self.rotor.to_dict(),
+            "bearings": list(self.bearings),
+            "modal": self.modal.to_dict(),
+            "mode_shapes": mode_shapes_dict(self.modal, max(self.n_mode_shapes, 1)),
+            "geometry": self.geometry,
+        }
+        if self.campbell is not None:
+            d["campbell"] = self.campbell.to_dict()
+        return clean_json(d)
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__

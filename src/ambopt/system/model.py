@@ -1,0 +1,85 @@
+"""The frozen system model: rotor plus bearings and sensors, ready for analyses.
+
+For now bearings are linear spring–dampers to ground (rigid support).  The
+actuator and closed-loop issues extend this with magnetic bearings and
+electronics; the analyses only see the matrices exposed here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..config.schema import SystemConfig
+from ..rotor.assembly import RotorModel, build_rotor
+
+__all__ = ["BearingModel", "System", "build_system"]
+
+
+@dataclass(frozen=True)
+class BearingModel:
+    """A linear bearing at a 0-based node: 2×2 stiffness (N/m) and damping (N·s/m) in y, z."""
+
+    name: str
+    node: int
+    type: str
+    k: np.ndarray
+    c: np.ndarray
+
+
+@dataclass(frozen=True)
+class System:
+    """Config, free–free rotor and bearings; ``K``, ``C`` include the bearings."""
+
+    config: SystemConfig
+    rotor: RotorModel
+    bearings: tuple[BearingModel, ...]
+    K: sp.csr_matrix
+    C: sp.csr_matrix
+
+    @property
+    def M(self) -> sp.csr_matrix:
+        """Mass matrix, kg."""
+        return self.rotor.M
+
+    @property
+    def G(self) -> sp.csr_matrix:
+        """Gyroscopic matrix per unit spin speed, kg·m²."""
+        return self.rotor.G
+
+    @property
+    def n_dof(self) -> int:
+        """Number of mechanical DOFs."""
+        return self.rotor.n_dof
+
+
+def _bearing_matrices(b: BearingModel, n_dof: int) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    idx = np.array([6 * b.node + 1, 6 * b.node + 2])
+    rows = np.repeat(idx, 2)
+    cols = np.tile(idx, 2)
+    K = sp.csr_matrix((b.k.ravel(), (rows, cols)), shape=(n_dof, n_dof))
+    C = sp.csr_matrix((b.c.ravel(), (rows, cols)), shape=(n_dof, n_dof))
+    return K, C
+
+
+def build_system(config: SystemConfig) -> System:
+    """Build the system model of a validated config."""
+    rotor = build_rotor(config)
+    bearings = []
+    K = rotor.K.copy()
+    C = rotor.C.copy()
+    for b in config.bearings:
+        bm = BearingModel(
+            name=b.name,
+            node=b.node - 1,
+            type=b.type,
+            k=np.array([[b.kyy_N_per_m, b.kyz_N_per_m], [b.kzy_N_per_m, b.kzz_N_per_m]]),
+            c=np.array([[b.cyy_N_s_per_m, b.cyz_N_s_per_m], [b.czy_N_s_per_m, b.czz_N_s_per_m]]),
+        )
+        dK, dC = _bearing_matrices(bm, rotor.n_dof)
+        K = K + dK
+        C = C + dC
+        bearings.append(bm)
+    return System(config, rotor, tuple(bearings), K.tocsr(), C.tocsr())
