@@ -128,8 +128,8 @@ def campbell(
         else:
             cand_f = r.damped_natural_frequencies_hz
             cost = 1.0 - mac_matrix(prev_shapes, r.shapes)
-            cost += 0.1 * np.abs(prev_f[:, None] - cand_f[None, :]) / np.maximum(
-                prev_f[:, None], 1e-12
+            cost += (
+                0.1 * np.abs(prev_f[:, None] - cand_f[None, :]) / np.maximum(prev_f[:, None], 1e-12)
             )
             rows, cols = linear_sum_assignment(cost)
             assign = np.full(nb, -1)

@@ -251,8 +251,21 @@ class ModalResult:
         }
 
 
+def _free_axial_torsional(K: Any) -> int:
+    """How many of the axial translation and torsional rotation move freely (0, 1, 2)."""
+    n = K.shape[0]
+    kmax = float(abs(K).max()) if sp.issparse(K) else float(np.abs(K).max())
+    free = 0
+    for k in (0, 3):
+        r = np.zeros(n)
+        r[k::6] = 1.0
+        if np.abs(K @ r).max() <= 1e-9 * max(kmax, 1e-300):
+            free += 1
+    return free
+
+
 def _select(
-    modes: Modes, mass_diag: NDArray, n_modes: int, max_frequency_hz: float | None
+    modes: Modes, mass_diag: NDArray, n_modes: int, max_frequency_hz: float | None, n_free: int
 ) -> tuple[NDArray, NDArray, list[str], NDArray, int, float, int]:
     lam, shp = modes.eigenvalues, modes.shapes
     scale = max(float(np.max(np.abs(modes.all_eigenvalues), initial=1.0)), 1.0)
@@ -265,12 +278,18 @@ def _select(
     # decoupled from the lateral one in this linear model and no radial bearing
     # acts on it, so its (undamped, or free rigid-body) eigenvalues say nothing
     # about the bearings.  Conjugates share real parts, so Im >= 0 covers them all.
-    maxre = float(np.max(lam.real[lateral], initial=-np.inf))
+    # Rigid-body eigenvalues are double zeros whose computed vectors mix freely,
+    # so they are counted, not classified: each free axial/torsional motion takes
+    # two; any more are lateral rigid-body motions (Re λ = 0: marginal).
+    maxre = float(np.max(lam.real[lateral & ~rigid], initial=-np.inf))
+    n_rigid_all = int(np.count_nonzero(np.abs(modes.all_eigenvalues) < rigid_tol))
+    if n_rigid_all > 2 * n_free:
+        maxre = max(maxre, 0.0)
     idx = np.flatnonzero(~rigid & ~real)
     if max_frequency_hz is not None:
         idx = idx[np.abs(lam[idx]) / (2 * np.pi) <= max_frequency_hz]
     idx = idx[:n_modes]
-    n_rigid = int(round(np.count_nonzero(np.abs(modes.all_eigenvalues) < rigid_tol) / 2))
+    n_rigid = round(n_rigid_all / 2)
     n_over = int((real & ~rigid).sum())
     return lam[idx], shp[:, idx], [kinds[i] for i in idx], lat[idx], n_rigid, maxre, n_over
 
@@ -310,13 +329,16 @@ def modes_at_speed(
     mass_diag = np.asarray(M.diagonal() if sp.issparse(M) else np.diag(M), dtype=float)
     n_req = n_modes + 12
     modes = complex_modes(M, C, G, K, omega, n_req)
+    n_free = _free_axial_torsional(K)
     lam, shp, kinds, lat, n_rigid, maxre, n_over = _select(
-        modes, mass_diag, n_modes, max_frequency_hz
+        modes, mass_diag, n_modes, max_frequency_hz, n_free
     )
     has_gyro = (G.count_nonzero() if sp.issparse(G) else np.count_nonzero(G)) > 0
     if omega == 0.0 and has_gyro and lam.size:
         probe = complex_modes(M, C, G, K, ZERO_SPEED_PROBE, n_req)
-        lam_p, shp_p, kinds_p, lat_p, *_ = _select(probe, mass_diag, n_modes, max_frequency_hz)
+        lam_p, shp_p, kinds_p, lat_p, *_ = _select(
+            probe, mass_diag, n_modes, max_frequency_hz, n_free
+        )
         if lam_p.size == lam.size:
             shp, kinds, lat = shp_p, kinds_p, lat_p
     whirl, ratio = [], []

@@ -43,8 +43,10 @@ def _format_validation_error(err: ValidationError) -> list[str]:
             msg = msg[len("Value error, ") :]
         if e["type"] == "extra_forbidden":
             msg = "unknown key (not part of the schema; check its spelling)"
-        elif "input" in e and e["type"] not in ("missing",) and not isinstance(
-            e["input"], (dict, list)
+        elif (
+            "input" in e
+            and e["type"] not in ("missing",)
+            and not isinstance(e["input"], (dict, list))
         ):
             msg = f"{msg} (got {e['input']!r})"
         out.append(f"{loc}: {msg}" if loc else msg)

@@ -11,6 +11,7 @@ field so that a validation error names both the field path and the allowed range
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -49,7 +50,7 @@ class Material(_Strict):
     derived from E = 2 G (1 + ν).  ν is also used by the Cowper shear coefficient.
     """
 
-    density_kg_per_m3: NonNegFloat = Field(description="mass density, kg/m³ (0 for a massless shaft)")
+    density_kg_per_m3: NonNegFloat = Field(description="kg/m³ (0 for a massless shaft)")
     youngs_modulus_Pa: PositiveFloat
     shear_modulus_Pa: PositiveFloat | None = None
     poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5)] | None = None
@@ -177,7 +178,7 @@ class RotorConfig(_Strict):
         nodes = self.node_positions_m
         if len(nodes) < 2:
             raise ValueError("node_positions_m needs at least 2 positions")
-        if any(b <= a for a, b in zip(nodes, nodes[1:], strict=False)):
+        if any(b <= a for a, b in pairwise(nodes)):
             raise ValueError("node_positions_m must increase strictly")
         total = self.length_m
         tol = 1e-9 * max(total, 1.0)
@@ -351,7 +352,8 @@ class SystemConfig(_Strict):
         for i, d in enumerate(self.disks):
             if d.material is not None and d.material not in names:
                 problems.append(
-                    f"disks.{i}.material: unknown material {d.material!r} (defined: {sorted(names)})"
+                    f"disks.{i}.material: unknown material {d.material!r} "
+                    f"(defined: {sorted(names)})"
                 )
         n = self.n_nodes
         for group, items in (

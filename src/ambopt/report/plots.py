@@ -74,8 +74,15 @@ def rotor_profile_figure(geometry: dict[str, Any], title: str = "") -> Figure:
     ax.plot(nodes, np.zeros_like(nodes), "o", ms=3, color="k", zorder=5)
     step = max(1, nodes.size // 30)
     for i in range(0, nodes.size, step):
-        ax.annotate(str(i + 1), (nodes[i], 0), xytext=(0, 4), textcoords="offset points",
-                    ha="center", fontsize=7, color="k")
+        ax.annotate(
+            str(i + 1),
+            (nodes[i], 0),
+            xytext=(0, 4),
+            textcoords="offset points",
+            ha="center",
+            fontsize=7,
+            color="k",
+        )
     r_node = np.zeros(nodes.size)  # largest shaft radius touching each node, mm
     r_el = np.maximum(do, dm) / 2 * 1e3
     r_node[:-1] = r_el
@@ -85,15 +92,34 @@ def rotor_profile_figure(geometry: dict[str, Any], title: str = "") -> Figure:
         x = nodes[b["node"] - 1]
         top = -r_node[b["node"] - 1]
         base = top - 0.35 * r_max
-        ax.add_patch(Polygon([[x, top], [x - half_w, base], [x + half_w, base]],
-                             fc="tab:orange", ec="k", zorder=4))
-        ax.annotate(f"{b['name']} (node {b['node']})", (x, base), xytext=(0, -11),
-                    textcoords="offset points", ha="center", fontsize=8)
+        ax.add_patch(
+            Polygon(
+                [[x, top], [x - half_w, base], [x + half_w, base]],
+                fc="tab:orange",
+                ec="k",
+                zorder=4,
+            )
+        )
+        ax.annotate(
+            f"{b['name']} (node {b['node']})",
+            (x, base),
+            xytext=(0, -11),
+            textcoords="offset points",
+            ha="center",
+            fontsize=8,
+        )
     for s_ in geometry.get("sensors", []):
         x = nodes[s_["node"] - 1]
         ax.plot([x], [1.15 * r_max], "v", color="tab:green", ms=8)
-        ax.annotate(f"{s_['name']} (node {s_['node']})", (x, 1.15 * r_max), xytext=(0, 6),
-                    textcoords="offset points", ha="center", fontsize=8, color="tab:green")
+        ax.annotate(
+            f"{s_['name']} (node {s_['node']})",
+            (x, 1.15 * r_max),
+            xytext=(0, 6),
+            textcoords="offset points",
+            ha="center",
+            fontsize=8,
+            color="tab:green",
+        )
     ax.set_xlim(nodes[0] - 0.03 * nodes[-1], nodes[-1] * 1.03)
     ax.set_ylim(-1.75 * r_max, 1.45 * r_max)
     ax.set_xlabel("axial position x (m)")
@@ -121,8 +147,14 @@ def mode_shapes_figure(mode_shapes: dict[str, Any], n: int = 4) -> Figure:
             ax.plot(nodes, m["x_real"], "-o", ms=2.5, color="tab:green", label="x (axial)")
         else:
             v = np.asarray(m["tx_real"])
-            ax.plot(nodes, v / max(np.abs(v).max(), 1e-300), "-o", ms=2.5, color="tab:purple",
-                    label="θx (torsion, normalized)")
+            ax.plot(
+                nodes,
+                v / max(np.abs(v).max(), 1e-300),
+                "-o",
+                ms=2.5,
+                color="tab:purple",
+                label="θx (torsion, normalized)",
+            )
         ax.axhline(0, color="k", lw=0.4)
         ax.set_ylabel("deflection")
         ax.set_title(
@@ -138,9 +170,7 @@ def mode_shapes_figure(mode_shapes: dict[str, Any], n: int = 4) -> Figure:
     return fig
 
 
-def campbell_figure(
-    campbell: dict[str, Any], operating_speed_rpm: float | None = None
-) -> Figure:
+def campbell_figure(campbell: dict[str, Any], operating_speed_rpm: float | None = None) -> Figure:
     """Campbell diagram: damped natural frequencies against speed, coloured by whirl,
     with the synchronous (1X) line and its crossings."""
     s = np.asarray(campbell["speeds_rpm"], dtype=float)
@@ -159,13 +189,23 @@ def campbell_figure(
     ax.plot(s, s / 60.0, "k--", lw=1, label="1X (synchronous)")
     for c in campbell.get("synchronous_crossings", []):
         ax.plot(c["speed_rpm"], c["frequency_hz"], "kx", ms=8)
-        ax.annotate(f"{c['speed_rpm']:.0f} rpm", (c["speed_rpm"], c["frequency_hz"]),
-                    xytext=(4, -10), textcoords="offset points", fontsize=7)
+        ax.annotate(
+            f"{c['speed_rpm']:.0f} rpm",
+            (c["speed_rpm"], c["frequency_hz"]),
+            xytext=(4, -10),
+            textcoords="offset points",
+            fontsize=7,
+        )
     if operating_speed_rpm:
         ax.axvline(operating_speed_rpm, color="tab:orange", lw=1, label="operating speed")
     for name in ("forward", "backward", "none"):
-        ax.scatter([], [], c=WHIRL_COLORS[name], s=12,
-                   label={"none": "axial/torsional"}.get(name, f"{name} whirl"))
+        ax.scatter(
+            [],
+            [],
+            c=WHIRL_COLORS[name],
+            s=12,
+            label={"none": "axial/torsional"}.get(name, f"{name} whirl"),
+        )
     ax.set_ylim(0, 1.08 * fmax)
     ax.set_xlim(s[0], s[-1])
     ax.set_xlabel("spin speed (rpm)")

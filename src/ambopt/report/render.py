@@ -78,8 +78,13 @@ def _html(res: dict[str, Any], images: list[str]) -> str:
     if res.get("bearings"):
         parts.append("<h2>Bearings</h2>")
         rows = [
-            [b["name"], b["node"], b["type"], str(b.get("stiffness_N_per_m")),
-             str(b.get("damping_N_s_per_m"))]
+            [
+                b["name"],
+                b["node"],
+                b["type"],
+                str(b.get("stiffness_N_per_m")),
+                str(b.get("damping_N_s_per_m")),
+            ]
             for b in res["bearings"]
         ]
         parts.append(_table(rows, ["name", "node", "type", "k (N/m)", "c (N·s/m)"]))
@@ -92,21 +97,31 @@ def _html(res: dict[str, Any], images: list[str]) -> str:
             f"{_fmt(modal['max_amplification_factor'])}</p>"
         )
         rows = [
-            [i + 1, modal["natural_frequencies_hz"][i], modal["damped_natural_frequencies_hz"][i],
-             modal["damping_ratios"][i], modal["amplification_factors"][i], modal["kind"][i],
-             modal["whirl"][i]]
+            [
+                i + 1,
+                modal["natural_frequencies_hz"][i],
+                modal["damped_natural_frequencies_hz"][i],
+                modal["damping_ratios"][i],
+                modal["amplification_factors"][i],
+                modal["kind"][i],
+                modal["whirl"][i],
+            ]
             for i in range(len(modal["natural_frequencies_hz"]))
         ]
         parts.append(_table(rows, ["mode", "fn (Hz)", "fd (Hz)", "ζ", "AF", "kind", "whirl"]))
     camp = res.get("campbell")
     if camp and camp.get("synchronous_crossings"):
         parts.append("<h2>Synchronous (1X) crossings of the Campbell diagram</h2>")
-        rows = [[c["speed_rpm"], c["frequency_hz"], c["kind"], c["whirl"]]
-                for c in camp["synchronous_crossings"]]
+        rows = [
+            [c["speed_rpm"], c["frequency_hz"], c["kind"], c["whirl"]]
+            for c in camp["synchronous_crossings"]
+        ]
         parts.append(_table(rows, ["speed (rpm)", "frequency (Hz)", "kind", "whirl"]))
     for img in images:
-        parts.append(f'<figure><img src="{html.escape(img)}" alt="{html.escape(img)}">'
-                     f"<figcaption>{html.escape(img)}</figcaption></figure>")
+        parts.append(
+            f'<figure><img src="{html.escape(img)}" alt="{html.escape(img)}">'
+            f"<figcaption>{html.escape(img)}</figcaption></figure>"
+        )
     style = (
         "body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;"

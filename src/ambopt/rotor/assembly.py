@@ -192,7 +192,7 @@ def build_rotor(config: SystemConfig) -> RotorModel:
     Ke = el.stiffness(props)
     K = assemble(Ke, n_nodes)
     M = assemble(Me, n_nodes).tolil()
-    G = (assemble(el.gyroscopic(props), n_nodes) if rotor.gyroscopic else sp.csr_matrix(K.shape))
+    G = assemble(el.gyroscopic(props), n_nodes) if rotor.gyroscopic else sp.csr_matrix(K.shape)
     G = G.tolil()
     disks = [disk_props(d, d.node - 1, config) for d in config.disks]
     disks += [DiskProps(p.node - 1, p.mass_kg, 0.0, 0.0, p.name) for p in config.point_masses]

@@ -1,0 +1,94 @@
+"""End to end: the `ambopt` command on the shipped examples and on bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import ambopt
+from ambopt.cli import main
+from ambopt.config import example_names
+
+CONTRACT_ROTOR = {"mass_kg", "length_m", "n_nodes", "n_dof"}
+CONTRACT_MODAL = {
+    "speed_rpm",
+    "natural_frequencies_hz",
+    "damping_ratios",
+    "whirl",
+    "max_real_part_per_s",
+    "stable",
+    "max_amplification_factor",
+}
+
+
+def _run(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "ambopt", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+@pytest.mark.parametrize("name", ["homb_rotor", "heavy_rotor_hemb"])
+def test_analyze_examples(tmp_path, name, capsys):
+    out = tmp_path / name
+    assert main(["analyze", ambopt.example_path(name), "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert CONTRACT_ROTOR <= set(res["rotor"]) and CONTRACT_MODAL <= set(res["modal"])
+    assert res["rotor"]["n_dof"] == 6 * res["rotor"]["n_nodes"]
+    assert res["modal"]["stable"] is True
+    assert len(res["modal"]["natural_frequencies_hz"]) == 8
+    assert res["campbell"]["synchronous_crossings"]
+    for png in ("rotor_profile.png", "mode_shapes.png", "campbell.png"):
+        data = (out / png).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+    html = (out / "report.html").read_text()
+    assert "campbell.png" in html and res["name"] in html
+    assert "report.html" in capsys.readouterr().out
+
+
+def test_report_rerenders_from_saved_results(tmp_path):
+    out = tmp_path / "r"
+    assert main(["analyze", ambopt.example_path("homb_rotor"), "--out", str(out)]) == 0
+    (out / "campbell.png").unlink()
+    (out / "report.html").unlink()
+    assert main(["report", str(out)]) == 0
+    assert (out / "campbell.png").is_file() and (out / "report.html").is_file()
+
+
+def test_bad_config_exits_2_naming_the_field(tmp_path):
+    text = ambopt.config.example_text("homb_rotor").replace(
+        "outer_diameter_m = 0.100", "outer_diameter_m = -0.100"
+    )
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    for cmd in ("validate", "analyze"):
+        r = _run(cmd, str(bad))
+        assert r.returncode == 2, r.stderr
+        assert "rotor.sections.1.outer_diameter_m" in r.stderr
+        assert "greater than 0" in r.stderr
+        assert "Traceback" not in r.stderr
+
+
+def test_malformed_toml_and_missing_file_exit_2(tmp_path):
+    bad = tmp_path / "broken.toml"
+    bad.write_text("[rotor\nname=")
+    r = _run("validate", str(bad))
+    assert r.returncode == 2 and "malformed TOML" in r.stderr and "Traceback" not in r.stderr
+    r = _run("analyze", str(tmp_path / "nope.toml"))
+    assert r.returncode == 2 and "file not found" in r.stderr
+    r = _run("report", str(tmp_path))
+    assert r.returncode == 2 and "no results.json" in r.stderr
+    r = _run("example", "no_such_example")
+    assert r.returncode == 2 and "unknown example" in r.stderr
+
+
+def test_validate_ok_and_examples(tmp_path, capsys):
+    assert main(["example", "--list"]) == 0
+    listed = capsys.readouterr().out.split()
+    assert listed == example_names() and {"homb_rotor", "heavy_rotor_hemb"} <= set(listed)
+    f = tmp_path / "ex.toml"
+    assert main(["example", "heavy_rotor_hemb", "--out", str(f)]) == 0
+    assert main(["validate", str(f)]) == 0
+    assert "valid" in capsys.readouterr().out

@@ -1,0 +1,144 @@
+"""Config validation: shipped examples, and bad input named by field path and range."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ambopt
+from ambopt.config import ConfigError, example_names, example_path, parse_config
+
+from conftest import STEEL
+
+
+def _base(**over):
+    d = {
+        "name": "t",
+        "materials": {"steel": dict(STEEL)},
+        "rotor": {
+            "sections": [
+                {"length_m": 1.0, "outer_diameter_m": 0.1, "material": "steel", "n_elements": 10}
+            ]
+        },
+        "bearings": [{"name": "A", "node": 2, "kyy_N_per_m": 1e6, "kzz_N_per_m": 1e6}],
+    }
+    d.update(over)
+    return d
+
+
+def _problems(d):
+    with pytest.raises(ConfigError) as exc:
+        parse_config(d)
+    return "\n".join(exc.value.problems)
+
+
+@pytest.mark.parametrize("name", example_names())
+def test_shipped_examples_validate(name):
+    cfg = ambopt.load_config(example_path(name))
+    assert cfg.name == name
+
+
+def test_example_rotors_match_the_reference_numbers():
+    homb = ambopt.build_system(ambopt.load_config(example_path("homb_rotor")))
+    assert homb.rotor.n_nodes == 23
+    assert homb.rotor.length == pytest.approx(1.0, rel=1e-12)
+    assert homb.rotor.mass == pytest.approx(61.1, rel=1e-3)
+    heavy = ambopt.load_config(example_path("heavy_rotor_hemb"))
+    hs = ambopt.build_system(heavy)
+    assert hs.rotor.mass == pytest.approx(624.4, rel=1e-4)
+    assert hs.rotor.length == pytest.approx(2.0, rel=1e-12)
+    assert [b.node for b in heavy.bearings] == [7, 21]
+    assert [s.node for s in heavy.sensors] == [6, 20]
+
+
+def test_unknown_key_named():
+    d = _base()
+    d["rotor"]["sections"][0]["lenght_m"] = 1.0
+    assert "rotor.sections.0.lenght_m: unknown key" in _problems(d)
+
+
+def test_negative_length_names_field_and_range():
+    d = _base()
+    d["rotor"]["sections"][0]["length_m"] = -1.0
+    msg = _problems(d)
+    assert "rotor.sections.0.length_m" in msg and "greater than 0" in msg and "-1.0" in msg
+
+
+def test_impossible_geometry():
+    d = _base()
+    d["rotor"]["sections"][0]["inner_diameter_m"] = 0.2
+    assert "inner_diameter_m (0.2) must be < outer_diameter_m" in _problems(d)
+
+
+def test_references_checked():
+    d = _base(
+        disks=[
+            {
+                "node": 40,
+                "mass_kg": 1.0,
+                "polar_inertia_kg_m2": 0.0,
+                "transverse_inertia_kg_m2": 0.0,
+            }
+        ],
+        sensors=[{"name": "s", "node": 2, "bearing": "nope"}],
+    )
+    d["rotor"]["sections"][0]["material"] = "unobtainium"
+    msg = _problems(d)
+    assert "rotor.sections.0.material: unknown material 'unobtainium'" in msg
+    assert "disks.0.node: 40 is out of range 1..11" in msg
+    assert "sensors.0.bearing: unknown bearing 'nope'" in msg
+
+
+def test_material_needs_shear_data():
+    d = _base()
+    d["materials"]["steel"] = {"density_kg_per_m3": 7850.0, "youngs_modulus_Pa": 2e11}
+    assert "give shear_modulus_Pa" in _problems(d)
+    d["materials"]["steel"]["shear_modulus_Pa"] = 5e10
+    assert "shear_modulus_Pa > youngs_modulus_Pa / 3" in _problems(d)
+
+
+def test_disk_one_way_only():
+    d = _base(disks=[{"node": 2, "mass_kg": 1.0, "outer_diameter_m": 0.3}])
+    assert "either by inertias or by geometry" in _problems(d)
+
+
+def test_damping_validation():
+    d = _base()
+    d["rotor"]["damping"] = {"model": "rayleigh", "pairs": [[0.1, 100.0]]}
+    assert "exactly two pairs" in _problems(d)
+
+
+def test_explicit_node_positions_equal_generated_mesh():
+    a = parse_config(_base())
+    d = _base()
+    del d["rotor"]["sections"][0]["n_elements"]
+    d["rotor"]["node_positions_m"] = list(np.linspace(0, 1, 11))
+    b = parse_config(d)
+    ra, rb = ambopt.build_system(a), ambopt.build_system(b)
+    assert abs(ra.K - rb.K).max() <= 1e-9 * abs(ra.K).max()
+    d["rotor"]["sections"] = [
+        {"length_m": 0.55, "outer_diameter_m": 0.1, "material": "steel"},
+        {"length_m": 0.45, "outer_diameter_m": 0.1, "material": "steel"},
+    ]
+    assert "lacks the end of section 0 at 0.55 m" in _problems(d)
+    d["rotor"]["sections"][0]["n_elements"] = 3
+    assert "give n_elements although node_positions_m is set" in _problems(d)
+
+
+def test_overrides():
+    cfg = ambopt.load_config(example_path("homb_rotor"), overrides={"operating.speed_rpm": 1234.0})
+    assert cfg.operating.speed_rpm == 1234.0
+    cfg2 = ambopt.apply_overrides(cfg, {"bearings.1.kyy_N_per_m": 1.0})
+    assert cfg2.bearings[1].kyy_N_per_m == 1.0 and cfg.bearings[1].kyy_N_per_m != 1.0
+    with pytest.raises(ConfigError):
+        ambopt.apply_overrides(cfg, {"operating.speed_rpm": -5.0})
+    with pytest.raises(ConfigError):
+        ambopt.apply_overrides(cfg, {"bearings.9.kyy_N_per_m": 1.0})
+
+
+def test_malformed_toml(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("name = 'x'\n[rotor\n", encoding="utf-8")
+    with pytest.raises(ConfigError) as exc:
+        ambopt.load_config(p)
+    assert "malformed TOML" in exc.value.report()
