@@ -92,3 +92,23 @@ def test_validate_ok_and_examples(tmp_path, capsys):
     assert main(["example", "heavy_rotor_hemb", "--out", str(f)]) == 0
     assert main(["validate", str(f)]) == 0
     assert "valid" in capsys.readouterr().out
+
+
+def test_notebook_helpers_accept_result_objects(tmp_path):
+    from ambopt.report import plot_campbell, plot_mode_shapes, plot_rotor, save_figure
+
+    cfg = ambopt.load_config(ambopt.example_path("homb_rotor"))
+    system = ambopt.build_system(cfg)
+    res = ambopt.analyze(cfg)
+    figs = [
+        plot_rotor(system),
+        plot_rotor(res),
+        plot_mode_shapes(res.modal, 3),
+        plot_campbell(res.campbell, 3600.0),
+    ]
+    for i, fig in enumerate(figs):
+        assert save_figure(fig, tmp_path / f"{i}.png").stat().st_size > 5000
+    d = res.to_dict()
+    assert d["modal"]["natural_frequencies_hz"] == pytest.approx(
+        res.modal.natural_frequencies_hz.tolist()
+    )

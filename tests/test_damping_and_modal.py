@@ -58,7 +58,7 @@ def test_sparse_solver_matches_dense():
     sparse = complex_modes(sys_.M, sys_.C, sys_.G, sys_.K, om, n_modes=10, dense_limit=0)
     d = dense.eigenvalues[np.abs(dense.eigenvalues) > 1e-3][:10]
     s = sparse.eigenvalues[np.abs(sparse.eigenvalues) > 1e-3][:10]
-    np.testing.assert_allclose(s, d, rtol=1e-6)  # ARPACK vs LAPACK: 1e-7 seen
+    np.testing.assert_allclose(s, d, rtol=1e-6)  # ARPACK residual ~1e-9, 1e-7 seen on λ
 
 
 def test_stability_verdicts():

@@ -47,6 +47,7 @@ class Modes:
     eigenvalues: NDArray
     shapes: NDArray
     all_eigenvalues: NDArray
+    complete: bool = True  # False: only the lowest modes were solved (sparse path)
 
 
 def _dense_eig(M, D, K) -> tuple[NDArray, NDArray]:
@@ -72,7 +73,9 @@ def _sparse_eig(M, D, K, k: int, sigma: float) -> tuple[NDArray, NDArray]:
     I = sp.identity(n, format="csr")
     A = sp.bmat([[Z, I], [-K, -D]], format="csc")
     B = sp.bmat([[I, Z], [Z, M]], format="csc")
-    lam, vec = spla.eigs(A, k=k, M=B, sigma=sigma, which="LM")
+    # ARPACK starts from a random vector unless given one: fix it for repeatability.
+    v0 = np.random.default_rng(0).standard_normal(2 * n)
+    lam, vec = spla.eigs(A, k=k, M=B, sigma=sigma, which="LM", v0=v0, tol=1e-12)
     return lam, vec[:n]
 
 
@@ -83,7 +86,7 @@ def complex_modes(
     K: Any,
     speed_rad_s: float,
     n_modes: int | None = None,
-    dense_limit: int = 1800,
+    dense_limit: int = 600,
 ) -> Modes:
     """Eigenvalues and displacement shapes, sorted by natural frequency |λ|.
 
@@ -95,11 +98,14 @@ def complex_modes(
         Spin speed Ω, rad/s.
     n_modes
         With the sparse solver (more than ``dense_limit`` DOFs): how many of the
-        lowest modes to compute.  The dense solver returns all of them.
+        lowest modes to compute (shift-invert ARPACK about −1 rad/s).  The dense
+        solver (LAPACK, up to ``dense_limit`` DOFs) returns all of them; above
+        ~600 DOFs it is over 20× slower than the sparse one (benchmarks/modal.py).
     """
     D = C + speed_rad_s * G
     n = M.shape[0]
-    if n <= dense_limit or n_modes is None:
+    complete = n <= dense_limit or n_modes is None
+    if complete:
         lam, vec = _dense_eig(M, D, K)
     else:
         k = min(2 * n_modes + 16, 2 * n - 2)
@@ -109,7 +115,7 @@ def complex_modes(
     keep = lam.imag >= -1e-12 * np.maximum(np.abs(lam), 1.0)
     lam_k, vec_k = lam[keep], vec[:, keep]
     order = np.argsort(np.abs(lam_k), kind="stable")
-    return Modes(lam_k[order], vec_k[:, order], lam)
+    return Modes(lam_k[order], vec_k[:, order], lam, complete)
 
 
 def classify_kind(shapes: NDArray, mass_diag: NDArray) -> tuple[list[str], NDArray]:
@@ -174,7 +180,9 @@ class ModalResult:
 
     Rigid-body modes (|λ| ≈ 0) and overdamped (real) eigenvalues are counted in
     ``n_rigid_body`` and ``n_overdamped`` and not listed.  ``max_real_part_per_s``
-    and the stability verdict are over the lateral eigenvalues (listed or not).
+    and the stability verdict are over the lateral eigenvalues (listed or not);
+    for large models solved sparsely (``all_modes_solved`` false) they cover the
+    lowest modes only.
     """
 
     speed_rpm: float
@@ -187,6 +195,7 @@ class ModalResult:
     max_real_part_per_s: float = 0.0
     n_rigid_body: int = 0
     n_overdamped: int = 0
+    all_modes_solved: bool = True
 
     @property
     def natural_frequencies_hz(self) -> NDArray:
@@ -248,6 +257,7 @@ class ModalResult:
             "max_amplification_factor": self.max_amplification_factor,
             "n_rigid_body_modes": self.n_rigid_body,
             "n_overdamped": self.n_overdamped,
+            "all_modes_solved": self.all_modes_solved,
         }
 
 
@@ -264,12 +274,28 @@ def _free_axial_torsional(K: Any) -> int:
     return free
 
 
+def _frequency_scale(M: Any, K: Any) -> float:
+    """Rough upper frequency of the model, sqrt(max Kii / min Mii), rad/s."""
+    kd = np.abs(np.asarray(K.diagonal() if sp.issparse(K) else np.diag(K), dtype=float))
+    md = np.asarray(M.diagonal() if sp.issparse(M) else np.diag(M), dtype=float)
+    md = md[md > 0]
+    if kd.size == 0 or md.size == 0 or kd.max() == 0:
+        return 1.0
+    return float(np.sqrt(kd.max() / md.min()))
+
+
 def _select(
-    modes: Modes, mass_diag: NDArray, n_modes: int, max_frequency_hz: float | None, n_free: int
+    modes: Modes,
+    mass_diag: NDArray,
+    n_modes: int,
+    max_frequency_hz: float | None,
+    n_free: int,
+    scale: float,
 ) -> tuple[NDArray, NDArray, list[str], NDArray, int, float, int]:
     lam, shp = modes.eigenvalues, modes.shapes
-    scale = max(float(np.max(np.abs(modes.all_eigenvalues), initial=1.0)), 1.0)
-    rigid_tol = max(1e-7 * scale, 1e-4)
+    # Rigid-body eigenvalues come out at about sqrt(eps) times the frequency scale
+    # (they are double roots); elastic modes sit far above that.
+    rigid_tol = max(1e-8 * scale, 1e-6)
     kinds, lat = classify_kind(shp, mass_diag) if lam.size else ([], np.zeros(0))
     lateral = np.array([k == "lateral" for k in kinds], bool)
     rigid = np.abs(lam) < rigid_tol
@@ -330,14 +356,15 @@ def modes_at_speed(
     n_req = n_modes + 12
     modes = complex_modes(M, C, G, K, omega, n_req)
     n_free = _free_axial_torsional(K)
+    scale = _frequency_scale(M, K)
     lam, shp, kinds, lat, n_rigid, maxre, n_over = _select(
-        modes, mass_diag, n_modes, max_frequency_hz, n_free
+        modes, mass_diag, n_modes, max_frequency_hz, n_free, scale
     )
     has_gyro = (G.count_nonzero() if sp.issparse(G) else np.count_nonzero(G)) > 0
     if omega == 0.0 and has_gyro and lam.size:
         probe = complex_modes(M, C, G, K, ZERO_SPEED_PROBE, n_req)
         lam_p, shp_p, kinds_p, lat_p, *_ = _select(
-            probe, mass_diag, n_modes, max_frequency_hz, n_free
+            probe, mass_diag, n_modes, max_frequency_hz, n_free, scale
         )
         if lam_p.size == lam.size:
             shp, kinds, lat = shp_p, kinds_p, lat_p
@@ -357,4 +384,5 @@ def modes_at_speed(
         max_real_part_per_s=maxre,
         n_rigid_body=n_rigid,
         n_overdamped=n_over,
+        all_modes_solved=modes.complete,
     )
