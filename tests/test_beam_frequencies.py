@@ -139,7 +139,7 @@ def test_axial_and_torsional_bar(kind, modulus):
     fe = _bar_frequencies(kind, n_el, L)[:4]
     k = np.arange(1, 5) * np.pi / L
     discrete = np.sqrt(6 * c**2 / h**2 * (1 - np.cos(k * h)) / (2 + np.cos(k * h)))
-    np.testing.assert_allclose(fe, discrete, rtol=1e-9)
+    np.testing.assert_allclose(fe, discrete, rtol=1e-11)
     continuum = k * c
     err = fe / continuum - 1
     np.testing.assert_allclose(err, (k * h) ** 2 / 24, rtol=0.05)  # leading error term

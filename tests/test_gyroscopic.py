@@ -160,6 +160,6 @@ def test_friswell_example_591(rpm, ref):
     m = ambopt.modal_analysis(ambopt.build_system(friswell_591()), rpm, n_modes=10)
     lat = np.array([k == "lateral" for k in m.kinds])
     w = (m.natural_frequencies_hz * 2 * np.pi)[lat][:6]
-    np.testing.assert_allclose(w, ref, rtol=1e-6)
+    np.testing.assert_allclose(w, ref, rtol=1e-8)  # ROSS prints 9-10 digits; 5e-11 seen
     if rpm:
         assert list(np.array(m.whirl)[lat][:6]) == ["backward", "forward"] * 3

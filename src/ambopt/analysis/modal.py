@@ -293,8 +293,9 @@ def _select(
     scale: float,
 ) -> tuple[NDArray, NDArray, list[str], NDArray, int, float, int]:
     lam, shp = modes.eigenvalues, modes.shapes
-    # Rigid-body eigenvalues come out at about sqrt(eps) times the frequency scale
-    # (they are double roots); elastic modes sit far above that.
+    # Rigid-body eigenvalues are double roots and come out at ~1e-10 of the model's
+    # frequency scale (1e-3 rad/s for the HOMB rotor); 1e-8 of it separates them from
+    # any elastic mode (0.1 rad/s there).
     rigid_tol = max(1e-8 * scale, 1e-6)
     kinds, lat = classify_kind(shp, mass_diag) if lam.size else ([], np.zeros(0))
     lateral = np.array([k == "lateral" for k in kinds], bool)
