@@ -17,6 +17,7 @@ from matplotlib.patches import Polygon, Rectangle
 __all__ = [
     "campbell_figure",
     "mode_shapes_figure",
+    "orbit_semi_major",
     "rotor_profile_figure",
     "save_figure",
 ]
@@ -129,9 +130,29 @@ def rotor_profile_figure(geometry: dict[str, Any], title: str = "") -> Figure:
     return fig
 
 
+def orbit_semi_major(y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Signed semi-major axis of each node's whirl orbit for complex amplitudes (y, z).
+
+    The orbit (Re(y e^{iωt}), Re(z e^{iωt})) is an ellipse with semi-axes
+    a, b = sqrt((|y|² + |z|² ± sqrt((|y|² − |z|²)² + 4 Re(y z̄)²)) / 2).  The sign
+    is that of the node's projection on the largest node's motion, so that nodal
+    points of the mode show up as sign changes.
+    """
+    p = np.abs(y) ** 2 + np.abs(z) ** 2
+    q = np.sqrt((np.abs(y) ** 2 - np.abs(z) ** 2) ** 2 + 4 * np.real(y * np.conj(z)) ** 2)
+    a = np.sqrt(np.clip((p + q) / 2, 0, None))
+    k = int(np.argmax(p))
+    proj = np.real(y * np.conj(y[k]) + z * np.conj(z[k]))
+    return np.where(proj < 0, -a, a)
+
+
 def mode_shapes_figure(mode_shapes: dict[str, Any], n: int = 4) -> Figure:
-    """First ``n`` mode shapes: y and z deflection along the shaft (normalized, real part
-    and the quarter-period later imaginary part dashed)."""
+    """First ``n`` mode shapes along the shaft.
+
+    Lateral modes: the signed semi-major axis of the whirl orbit at each node (thick),
+    with the y and z deflections at the instant of largest y (thin); axial and
+    torsional modes: their own field.  Normalized to a largest value of 1.
+    """
     nodes = np.asarray(mode_shapes["nodes_m"])
     modes = mode_shapes["modes"][:n]
     k = max(len(modes), 1)
@@ -139,12 +160,23 @@ def mode_shapes_figure(mode_shapes: dict[str, Any], n: int = 4) -> Figure:
     for j, m in enumerate(modes):
         ax = fig.add_subplot(k, 1, j + 1)
         if m["kind"] == "lateral":
-            ax.plot(nodes, m["y_real"], "-o", ms=2.5, color="tab:blue", label="y")
-            ax.plot(nodes, m["z_real"], "-s", ms=2.5, color="tab:red", label="z")
-            ax.plot(nodes, m["y_imag"], "--", lw=0.8, color="tab:blue")
-            ax.plot(nodes, m["z_imag"], "--", lw=0.8, color="tab:red")
+            y = np.asarray(m["y_real"]) + 1j * np.asarray(m["y_imag"])
+            z = np.asarray(m["z_real"]) + 1j * np.asarray(m["z_imag"])
+            a = orbit_semi_major(y, z)
+            scale = max(np.abs(a).max(), 1e-300)
+            ax.plot(nodes, a / scale, "-o", ms=3, lw=2, color="k", label="orbit semi-major axis")
+            ax.plot(nodes, y.real / scale, "-", lw=0.9, color="tab:blue", label="y")
+            ax.plot(nodes, z.real / scale, "--", lw=0.9, color="tab:red", label="z")
         elif m["kind"] == "axial":
-            ax.plot(nodes, m["x_real"], "-o", ms=2.5, color="tab:green", label="x (axial)")
+            v = np.asarray(m["x_real"])
+            ax.plot(
+                nodes,
+                v / max(np.abs(v).max(), 1e-300),
+                "-o",
+                ms=2.5,
+                color="tab:green",
+                label="x (axial)",
+            )
         else:
             v = np.asarray(m["tx_real"])
             ax.plot(
@@ -153,19 +185,23 @@ def mode_shapes_figure(mode_shapes: dict[str, Any], n: int = 4) -> Figure:
                 "-o",
                 ms=2.5,
                 color="tab:purple",
-                label="θx (torsion, normalized)",
+                label="θx (torsion)",
             )
         ax.axhline(0, color="k", lw=0.4)
-        ax.set_ylabel("deflection")
+        ax.set_ylim(-1.15, 1.15)
+        ax.set_ylabel("normalized")
         ax.set_title(
             f"mode {j + 1}: {m['frequency_hz']:.2f} Hz, ζ = {m['damping_ratio']:.4f}, "
             f"{m['kind']}, {m['whirl']} whirl",
             fontsize=9,
         )
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="best", ncol=3, framealpha=0.8)
         ax.grid(True, lw=0.3)
-    fig.axes[-1].set_xlabel("axial position x (m)") if fig.axes else None
-    fig.suptitle(f"Mode shapes at {mode_shapes['speed_rpm']:.0f} rpm", fontsize=11)
+    if fig.axes:
+        fig.axes[-1].set_xlabel("axial position x (m)")
+    fig.suptitle(
+        f"Mode shapes at {mode_shapes['speed_rpm']:.0f} rpm (damped frequencies)", fontsize=11
+    )
     fig.tight_layout()
     return fig
 
@@ -187,25 +223,34 @@ def campbell_figure(campbell: dict[str, Any], operating_speed_rpm: float | None 
         ax.scatter(s, f[:, j], c=cols, s=10, zorder=2)
     fmax = np.nanmax(f) if np.isfinite(f).any() else 1.0
     ax.plot(s, s / 60.0, "k--", lw=1, label="1X (synchronous)")
+    # Label the forward crossings (what unbalance excites); mark the others only, and
+    # skip labels that would sit on top of the previous one.
+    last_label = -np.inf
+    span = float(s[-1] - s[0]) or 1.0
     for c in campbell.get("synchronous_crossings", []):
-        ax.plot(c["speed_rpm"], c["frequency_hz"], "kx", ms=8)
-        ax.annotate(
-            f"{c['speed_rpm']:.0f} rpm",
-            (c["speed_rpm"], c["frequency_hz"]),
-            xytext=(4, -10),
-            textcoords="offset points",
-            fontsize=7,
-        )
+        forward = c["whirl"] == "forward"
+        ax.plot(c["speed_rpm"], c["frequency_hz"], "x", ms=8, color="k" if forward else "0.5")
+        if forward and c["speed_rpm"] - last_label > 0.06 * span:
+            ax.annotate(
+                f"{c['speed_rpm']:.0f} rpm",
+                (c["speed_rpm"], c["frequency_hz"]),
+                xytext=(5, -11),
+                textcoords="offset points",
+                fontsize=7,
+            )
+            last_label = c["speed_rpm"]
     if operating_speed_rpm:
         ax.axvline(operating_speed_rpm, color="tab:orange", lw=1, label="operating speed")
-    for name in ("forward", "backward", "none"):
-        ax.scatter(
-            [],
-            [],
-            c=WHIRL_COLORS[name],
-            s=12,
-            label={"none": "axial/torsional"}.get(name, f"{name} whirl"),
-        )
+    present = {w for row in whirl for w in row}
+    for name in ("forward", "backward", "mixed", "planar", "none"):
+        if name in present:
+            ax.scatter(
+                [],
+                [],
+                c=WHIRL_COLORS[name],
+                s=12,
+                label={"none": "axial/torsional"}.get(name, f"{name} whirl"),
+            )
     ax.set_ylim(0, 1.08 * fmax)
     ax.set_xlim(s[0], s[-1])
     ax.set_xlabel("spin speed (rpm)")
