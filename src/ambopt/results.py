@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from .analysis.actuator import actuator_report
 from .analysis.campbell import CampbellResult
 from .analysis.modal import ModalResult
 from .system.model import System
@@ -102,25 +103,7 @@ def geometry_dict(system: System) -> dict[str, Any]:
 
 def bearings_list(system: System) -> list[dict[str, Any]]:
     """The `bearings` section: one entry per bearing (actuator keys None for linear ones)."""
-    out = []
-    for b in system.bearings:
-        out.append(
-            {
-                "name": b.name,
-                "node": b.node + 1,
-                "type": b.type,
-                "stiffness_N_per_m": b.k.tolist(),
-                "damping_N_s_per_m": b.c.tolist(),
-                "position_stiffness_N_per_m": None,
-                "current_stiffness_N_per_A": None,
-                "bias_flux_density_T": None,
-                "load_capacity_N": None,
-                "mass_kg": None,
-                "coil_resistance_ohm": None,
-                "coil_inductance_H": None,
-            }
-        )
-    return out
+    return [r.to_dict() for r in actuator_report(system)]
 
 
 def mode_shapes_dict(modal: ModalResult, n: int) -> dict[str, Any]:

@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon, Rectangle
 
 __all__ = [
+    "actuator_figure",
     "campbell_figure",
     "mode_shapes_figure",
     "orbit_semi_major",
@@ -258,4 +259,58 @@ def campbell_figure(campbell: dict[str, Any], operating_speed_rpm: float | None 
     ax.set_title("Campbell diagram")
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def actuator_figure(bearing: dict[str, Any]) -> Figure:
+    """Force against control current at several displacements, with the part of each curve
+    above the saturation flux density drawn dashed, and the gap flux density per pole."""
+    fm = bearing["force_map"]
+    cur = np.asarray(fm["currents_A"])
+    F = np.asarray(fm["force_N"])
+    B = np.asarray(fm["max_flux_density_T"])
+    bsat = fm.get("saturation_T") or np.inf
+    fig = Figure(figsize=(11, 4.3))
+    ax = fig.add_subplot(1, 2, 1)
+    colors = ["tab:blue", "tab:cyan", "k", "tab:orange", "tab:red"]
+    for j, x in enumerate(fm["displacements_m"]):
+        ok = B[j] <= bsat
+        col = colors[j % len(colors)]
+        ax.plot(
+            cur,
+            np.where(ok, F[j], np.nan),
+            "-",
+            color=col,
+            label=f"{fm['axis']} = {x * 1e3:+.3f} mm",
+        )
+        ax.plot(cur, np.where(ok, np.nan, F[j]), "--", color=col, lw=1)
+    lc = bearing.get("load_capacity")
+    if lc:
+        ax.plot(
+            [lc["current"]], [lc["force"]], "k*", ms=10, label=f"load capacity {lc['force']:.0f} N"
+        )
+    ax.axhline(0, color="k", lw=0.4)
+    ax.set_xlabel(f"control current i_c{fm['axis']} (A)")
+    ax.set_ylabel(f"force F_{fm['axis']} (N)")
+    ax.set_title(f"{bearing['name']}: force vs current (dashed: B > {bsat:.2f} T)", fontsize=10)
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7)
+    ax2 = fig.add_subplot(1, 2, 2)
+    pf = bearing["pole_flux_density"]
+    x = np.arange(len(pf["labels"]))
+    ax2.bar(x - 0.2, pf["bias_T"], 0.4, label="bias only")
+    ax2.bar(
+        x + 0.2,
+        pf["at_load_capacity_T"],
+        0.4,
+        label=f"i_cz = {pf['control_current_A']:.2f} A (load capacity)",
+    )
+    if np.isfinite(bsat):
+        ax2.axhline(bsat, color="tab:red", lw=1, ls="--", label="saturation")
+    ax2.set_xticks(x, pf["labels"])
+    ax2.set_ylabel("gap flux density |B| (T)")
+    ax2.set_title("flux density per pole", fontsize=10)
+    ax2.grid(True, axis="y", lw=0.3)
+    ax2.legend(fontsize=7)
+    fig.tight_layout()
     return fig

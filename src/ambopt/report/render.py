@@ -45,6 +45,11 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
     if "mode_shapes" in results and results["mode_shapes"]["modes"]:
         fig = plots.mode_shapes_figure(results["mode_shapes"], len(results["mode_shapes"]["modes"]))
         files.append(plots.save_figure(fig, out / "mode_shapes.png"))
+    for b in results.get("bearings", []):
+        if b.get("force_map"):
+            fig = plots.actuator_figure(b)
+            safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in b["name"])
+            files.append(plots.save_figure(fig, out / f"bearing_{safe}.png"))
     if "campbell" in results:
         speed = results.get("modal", {}).get("speed_rpm")
         fig = plots.campbell_figure(results["campbell"], speed)

@@ -12,7 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..config.schema import SystemConfig
+from ..actuators.build import build_actuator
+from ..actuators.heteropolar import HeteropolarAMB
+from ..actuators.homopolar import HomopolarAMB
+from ..config.schema import LinearBearing, SystemConfig
 from ..rotor.assembly import RotorModel, build_rotor
 
 __all__ = ["BearingModel", "System", "build_system"]
@@ -20,13 +23,18 @@ __all__ = ["BearingModel", "System", "build_system"]
 
 @dataclass(frozen=True)
 class BearingModel:
-    """A linear bearing at a 0-based node: 2×2 stiffness (N/m) and damping (N·s/m) in y, z."""
+    """A bearing at a 0-based node as it enters the linear model: 2×2 stiffness (N/m) and
+    damping (N·s/m) in (y, z).  For an AMB, ``actuator`` holds its circuit model and
+    k, c are its open-loop position stiffness plus any ideal PD feedback."""
 
     name: str
     node: int
     type: str
     k: np.ndarray
     c: np.ndarray
+    actuator: HeteropolarAMB | HomopolarAMB | None = None
+    proportional_A_per_m: float = 0.0
+    derivative_A_s_per_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -64,6 +72,16 @@ def _bearing_matrices(b: BearingModel, n_dof: int) -> tuple[sp.csr_matrix, sp.cs
     return K, C
 
 
+def _amb_model(b, config: SystemConfig) -> BearingModel:
+    act = build_actuator(b, config)
+    kpos = act.position_stiffness
+    ki = act.current_stiffness
+    P = b.control.proportional_A_per_m if b.control else 0.0
+    D = b.control.derivative_A_s_per_m if b.control else 0.0
+    eye = np.eye(2)
+    return BearingModel(b.name, b.node - 1, b.type, (kpos + ki * P) * eye, ki * D * eye, act, P, D)
+
+
 def build_system(config: SystemConfig) -> System:
     """Build the system model of a validated config."""
     rotor = build_rotor(config)
@@ -71,13 +89,18 @@ def build_system(config: SystemConfig) -> System:
     K = rotor.K.copy()
     C = rotor.C.copy()
     for b in config.bearings:
-        bm = BearingModel(
-            name=b.name,
-            node=b.node - 1,
-            type=b.type,
-            k=np.array([[b.kyy_N_per_m, b.kyz_N_per_m], [b.kzy_N_per_m, b.kzz_N_per_m]]),
-            c=np.array([[b.cyy_N_s_per_m, b.cyz_N_s_per_m], [b.czy_N_s_per_m, b.czz_N_s_per_m]]),
-        )
+        if isinstance(b, LinearBearing):
+            bm = BearingModel(
+                name=b.name,
+                node=b.node - 1,
+                type=b.type,
+                k=np.array([[b.kyy_N_per_m, b.kyz_N_per_m], [b.kzy_N_per_m, b.kzz_N_per_m]]),
+                c=np.array(
+                    [[b.cyy_N_s_per_m, b.cyz_N_s_per_m], [b.czy_N_s_per_m, b.czz_N_s_per_m]]
+                ),
+            )
+        else:
+            bm = _amb_model(b, config)
         dK, dC = _bearing_matrices(bm, rotor.n_dof)
         K = K + dK
         C = C + dC

@@ -1,0 +1,140 @@
+"""Turn validated bearing configs into actuator models."""
+
+from __future__ import annotations
+
+import math
+
+from ..config.schema import (
+    HeteropolarBearing,
+    HomopolarBearing,
+    MagneticMaterial,
+    SystemConfig,
+)
+from .bh import BHCurve, FroehlichBH, LinearBH, PiecewiseLinearBH, hiperco50
+from .circuit import IronSegment
+from .geometry import HeteropolarGeometry, HomopolarGeometry
+from .heteropolar import HeteropolarAMB
+from .homopolar import HomopolarAMB
+
+__all__ = ["build_actuator", "curve_of"]
+
+
+def curve_of(m: MagneticMaterial) -> BHCurve:
+    """B–H curve object of a magnetic material config."""
+    if m.model == "linear":
+        assert m.permeability_H_per_m is not None
+        return LinearBH(m.permeability_H_per_m, m.saturation_T or math.inf)
+    if m.model == "piecewise":
+        return PiecewiseLinearBH(
+            m.mu1_H_per_m, m.mu2_H_per_m, m.b1_T, m.b2_T, m.saturated_slope_H_per_m
+        )
+    if m.model == "froehlich":
+        assert m.js_T is not None and m.hk_A_per_m is not None
+        return FroehlichBH(m.js_T, m.hk_A_per_m, m.knee_T or 0.0)
+    return hiperco50()
+
+
+def _heteropolar(b: HeteropolarBearing, cfg: SystemConfig) -> HeteropolarAMB:
+    stator = curve_of(cfg.magnetic_materials[b.stator_material])
+    rotor = curve_of(cfg.magnetic_materials[b.rotor_material])
+    geom = None
+    if b.geometry is not None:
+        g = b.geometry
+        geom = HeteropolarGeometry(
+            rotor_radius=g.rotor_radius_m,
+            pole_width=g.pole_width_m,
+            coil_space_radius=g.coil_space_radius_m,
+            stator_outer_radius=g.stator_outer_radius_m,
+            journal_radius=g.journal_radius_m,
+            air_gap=b.air_gap_m,
+            gap_area=b.gap_area_m2,
+            wire_diameter=g.wire_diameter_m,
+            packing_factor=g.packing_factor,
+            stator_density=g.stator_density_kg_per_m3,
+            coil_density=g.coil_density_kg_per_m3,
+            copper_resistivity=g.copper_resistivity_ohm_m,
+        )
+        iron = geom.iron_paths(stator, rotor)
+    else:
+        assert b.stator_path_m is not None and b.rotor_path_m is not None
+        iron = (
+            IronSegment(b.stator_path_m, b.stator_area_m2 or b.gap_area_m2, stator),
+            IronSegment(b.rotor_path_m, b.rotor_area_m2 or b.gap_area_m2, rotor),
+        )
+    return HeteropolarAMB(
+        turns=b.turns,
+        bias_current=b.bias_current_A,
+        air_gap=b.air_gap_m,
+        gap_area=b.gap_area_m2,
+        iron=iron,
+        flux_derate=b.flux_derate,
+        pole_angle=0.0 if b.layout == "c_core" else math.pi / 8,
+        geometry=geom,
+        resistance_override=b.coil_resistance_ohm,
+        inductance_override=b.coil_inductance_H,
+    )
+
+
+def _homopolar(b: HomopolarBearing, cfg: SystemConfig) -> HomopolarAMB:
+    stator = curve_of(cfg.magnetic_materials[b.stator_material])
+    rotor = curve_of(cfg.magnetic_materials[b.rotor_material])
+    geom = None
+    paths: dict[str, tuple[IronSegment, ...]] = {"pole": (), "rotor": (), "back_iron": ()}
+    if b.geometry is not None:
+        g = b.geometry
+        assert b.magnet_length_m is not None
+        geom = HomopolarGeometry(
+            rotor_radius=g.rotor_radius_m,
+            pole_length=g.pole_length_m,
+            coil_space_radius=g.coil_space_radius_m,
+            air_gap=b.air_gap_m,
+            gap_area=b.gap_area_m2,
+            magnet_thickness=b.magnet_thickness_m,
+            magnet_area=b.magnet_area_m2,
+            magnet_length=b.magnet_length_m,
+            wire_diameter=g.wire_diameter_m,
+            packing_factor=g.packing_factor,
+            stator_density=g.stator_density_kg_per_m3,
+            coil_density=g.coil_density_kg_per_m3,
+            magnet_density=g.magnet_density_kg_per_m3,
+            back_iron_density=g.back_iron_density_kg_per_m3,
+            back_iron_thickness=g.back_iron_thickness_m,
+            copper_resistivity=g.copper_resistivity_ohm_m,
+            stator_radius_ratio=g.stator_radius_ratio,
+            axial_gap_ratio=g.axial_gap_ratio,
+            max_outer_diameter=g.max_outer_diameter_m,
+            max_length=g.max_length_m,
+            rotor_flux_area=g.rotor_flux_area_m2,
+        )
+        paths = geom.iron_paths(stator, rotor)
+    if b.pole_path_m is not None:
+        paths["pole"] = (IronSegment(b.pole_path_m, b.gap_area_m2, stator),)
+    if b.rotor_path_m is not None and b.rotor_area_m2 is not None:
+        paths["rotor"] = (IronSegment(b.rotor_path_m, b.rotor_area_m2, rotor),)
+    if b.back_iron_path_m is not None and b.back_iron_area_m2 is not None:
+        paths["back_iron"] = (IronSegment(b.back_iron_path_m, b.back_iron_area_m2, stator),)
+    return HomopolarAMB(
+        turns=b.turns,
+        air_gap=b.air_gap_m,
+        gap_area=b.gap_area_m2,
+        magnet_thickness=b.magnet_thickness_m,
+        magnet_area=b.magnet_area_m2,
+        coercivity=b.coercivity_A_per_m,
+        magnet_permeability=b.magnet_permeability_H_per_m,
+        pole_iron=paths["pole"],
+        rotor_iron=paths["rotor"],
+        back_iron=paths["back_iron"],
+        flux_derate=b.flux_derate,
+        geometry=geom,
+        resistance_override=b.coil_resistance_ohm,
+        inductance_override=b.coil_inductance_H,
+    )
+
+
+def build_actuator(
+    b: HeteropolarBearing | HomopolarBearing, cfg: SystemConfig
+) -> HeteropolarAMB | HomopolarAMB:
+    """The actuator model of a heteropolar or homopolar bearing config."""
+    if isinstance(b, HeteropolarBearing):
+        return _heteropolar(b, cfg)
+    return _homopolar(b, cfg)
