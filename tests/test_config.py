@@ -128,12 +128,15 @@ def test_explicit_node_positions_equal_generated_mesh():
 def test_overrides():
     cfg = ambopt.load_config(example_path("homb_rotor"), overrides={"operating.speed_rpm": 1234.0})
     assert cfg.operating.speed_rpm == 1234.0
-    cfg2 = ambopt.apply_overrides(cfg, {"bearings.1.kyy_N_per_m": 1.0})
-    assert cfg2.bearings[1].kyy_N_per_m == 1.0 and cfg.bearings[1].kyy_N_per_m != 1.0
+    cfg2 = ambopt.apply_overrides(cfg, {"bearings.1.turns": 50})
+    assert cfg2.bearings[1].turns == 50 and cfg.bearings[1].turns != 50
+    with pytest.raises(ConfigError) as exc:
+        ambopt.apply_overrides(cfg, {"bearings.1.kyy_N_per_m": 1.0})
+    assert "bearings.1.kyy_N_per_m: unknown key" in exc.value.report()
     with pytest.raises(ConfigError):
         ambopt.apply_overrides(cfg, {"operating.speed_rpm": -5.0})
     with pytest.raises(ConfigError):
-        ambopt.apply_overrides(cfg, {"bearings.9.kyy_N_per_m": 1.0})
+        ambopt.apply_overrides(cfg, {"bearings.9.turns": 1})
 
 
 def test_malformed_toml(tmp_path):

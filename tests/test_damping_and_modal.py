@@ -66,14 +66,11 @@ def test_stability_verdicts():
     m = ambopt.modal_analysis(ambopt.build_system(cfg))
     assert m.stable and m.max_real_part_per_s < 0
     assert m.max_amplification_factor == pytest.approx(1 / (2 * m.damping_ratios.min()))
-    neg = ambopt.apply_overrides(
-        cfg,
-        {
-            "bearings.0.kyy_N_per_m": -2e6,
-            "bearings.0.kzz_N_per_m": -2e6,
-            "bearings.1.kyy_N_per_m": -2e6,
-            "bearings.1.kzz_N_per_m": -2e6,
-        },
+    # without feedback a biased AMB has negative stiffness: the open loop is unstable
+    open_loop = ambopt.apply_overrides(
+        cfg, {"bearings.0.control": None, "bearings.1.control": None}
     )
-    u = ambopt.modal_analysis(ambopt.build_system(neg))
+    sys_ol = ambopt.build_system(open_loop)
+    assert sys_ol.bearings[0].k[0, 0] < 0
+    u = ambopt.modal_analysis(sys_ol)
     assert u.stability == "unstable" and not u.stable and u.max_real_part_per_s > 0

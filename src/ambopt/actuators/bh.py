@@ -5,7 +5,10 @@ iron segment, and its slope dH/dB.  Three curves:
 
 * ``LinearBH``: B = μ H.
 * ``PiecewiseLinearBH``: the reference's eqs. 16/29, odd in H: slope μ₁ up to B₁,
-  μ₂ from B₁ to B₂, then flat (B = B₂ for every larger H).  Flat means the iron
+  μ₂ from B₁ to B₂, then flat.  Defaults μ₁ = 500 μ₀ = 6.283e-4 H/m and
+  μ₂ = 40 μ₀ = 5.027e-5 H/m: the reference prints "μ₂ = 0.00005028 H/m = 4 μ₀",
+  and its number (also 5.1064e-5 H/m in § 4.4) is 40 μ₀, so "4 μ₀" is the slip.
+  Flat (B = B₂ for every larger H) means the iron
   cannot carry more than B₂: ``b_max`` = B₂ and H(B₂) is the start of the flat
   part.  ``saturated_slope`` > 0 (for example μ₀, the physical limit) replaces
   the flat part by B = B₂ + slope (H − H₂).
@@ -77,7 +80,7 @@ class PiecewiseLinearBH(BHCurve):
     """Reference eqs. 16/29: μ₁ below B₁, μ₂ between B₁ and B₂, then saturated."""
 
     mu1: float = 500 * MU0
-    mu2: float = 4 * MU0
+    mu2: float = 40 * MU0
     b1: float = 2.0
     b2: float = 2.3
     saturated_slope: float = 0.0

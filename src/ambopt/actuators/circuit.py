@@ -146,7 +146,7 @@ class CircuitSolution:
 def solve_circuit(
     branches: tuple[Branch, ...] | list[Branch],
     n_nodes: int,
-    tol: float = 1e-12,
+    tol: float = 1e-11,
     max_iter: int = 100,
 ) -> CircuitSolution:
     """Solve a magnetic network for its node potentials and branch fluxes.
@@ -199,13 +199,19 @@ def solve_circuit(
             step = np.linalg.solve(J, r)
             norm0 = np.linalg.norm(r)
             t = 1.0
+            improved = False
             for _ in range(40):
                 U_new = U - t * step
                 phi_new, dphi_new = fluxes(U_new)
                 r_new = D @ phi_new
-                if np.linalg.norm(r_new) < norm0 or t < 1e-9:
+                if np.linalg.norm(r_new) < norm0:
+                    improved = True
                     break
                 t *= 0.5
+            if not improved:  # stagnation at round-off: accept if it is small
+                if np.abs(r).max() <= 1e-8 * scale:
+                    break
+                raise RuntimeError(f"magnetic circuit stalled (residual {np.abs(r).max():.3g} Wb)")
             U, phi, dphi, r = U_new, phi_new, dphi_new, r_new
         else:
             raise RuntimeError(

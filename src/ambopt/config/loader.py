@@ -34,10 +34,20 @@ class ConfigError(ValueError):
         return "\n".join(lines)
 
 
+_UNION_TAGS = {"linear", "heteropolar", "homopolar"}
+
+
 def _format_validation_error(err: ValidationError) -> list[str]:
     out = []
     for e in err.errors(include_url=False):
-        loc = ".".join(str(p) for p in e["loc"])
+        parts = [str(p) for p in e["loc"]]
+        # tagged unions put the tag into the path ("bearings.0.homopolar.turns"): drop it
+        parts = [
+            p
+            for i, p in enumerate(parts)
+            if not (p in _UNION_TAGS and i > 0 and parts[i - 1].isdigit())
+        ]
+        loc = ".".join(parts)
         msg = e["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, ") :]

@@ -294,7 +294,7 @@ class MagneticMaterial(_Strict):
 
     ``linear``: ``permeability_H_per_m`` (and optionally ``saturation_T``, the flux
     density treated as the limit).  ``piecewise``: the reference's eq. 16/29 curve
-    (defaults μ₁ = 500 μ₀, μ₂ = 4 μ₀, B₁ = 2.0 T, B₂ = 2.3 T; flat above B₂ unless
+    (defaults μ₁ = 500 μ₀, μ₂ = 40 μ₀, B₁ = 2.0 T, B₂ = 2.3 T; flat above B₂ unless
     ``saturated_slope_H_per_m`` > 0).  ``froehlich``: B = μ₀H + J_s H/(H_k + |H|).
     ``hiperco50``: a Froehlich curve shaped like annealed Hiperco 50.
     """
@@ -303,7 +303,7 @@ class MagneticMaterial(_Strict):
     permeability_H_per_m: PositiveFloat | None = None
     saturation_T: PositiveFloat | None = None
     mu1_H_per_m: PositiveFloat = 500 * 4e-7 * math.pi
-    mu2_H_per_m: PositiveFloat = 4 * 4e-7 * math.pi
+    mu2_H_per_m: PositiveFloat = 40 * 4e-7 * math.pi
     b1_T: PositiveFloat = 2.0
     b2_T: PositiveFloat = 2.3
     saturated_slope_H_per_m: NonNegFloat = 0.0
