@@ -380,3 +380,35 @@ def test_examples_bearing_section():
     assert 0 < b["bias_flux_density_T"] < 2.0
     k_eff = b["current_stiffness_N_per_A"] * 23620.0 + b["position_stiffness_N_per_m"]
     assert b["stiffness_N_per_m"][0][0] == pytest.approx(k_eff, rel=1e-12)
+
+
+# Reference Table 10/11 (ch. 9) Pareto designs: (I_b, N, A_g, R_r, w_p, r_c, r_s), mass kg
+TABLE10 = {
+    "A": ((4.0, 179, 0.0021, 0.0745, 0.0241, 0.1124, 0.1369), 22.1),
+    "B": ((6.4, 168, 0.0016, 0.0863, 0.0263, 0.1078, 0.1353), 15.3),
+    "C": ((3.8, 173, 0.0017, 0.0746, 0.0239, 0.1126, 0.1435), 21.2),
+}
+
+
+@pytest.mark.parametrize("point", sorted(TABLE10))
+def test_heteropolar_mass_against_reference_table11(point):
+    """Published actuator masses of the ch. 9 designs (air gap 0.5 mm, Table 6 constants).
+
+    ambopt winds N/2 turns on each pole of a loop (loop MMF = N·I as in the force
+    equations) and reads the packing factor as copper fraction: 6–8 % below the
+    reference.  With the reference's own counting (N turns on each of the 8 poles and
+    A_c = N η A_w, so copper scales by 2 η²) the same stator model lands within 3 %.
+    """
+    (_, N, Ag, Rr, wp, rc, rs), ref = TABLE10[point]
+    g = _hetero_geom(
+        rotor_radius=Rr,
+        pole_width=wp,
+        coil_space_radius=rc,
+        stator_outer_radius=rs,
+        journal_radius=0.0,
+        gap_area=Ag,
+    )
+    assert g.mass(N) == pytest.approx(ref, rel=0.09)
+    assert g.mass(N) < ref
+    as_reference = g.stator_mass() + 2 * 0.85**2 * g.coil_mass(N)
+    assert as_reference == pytest.approx(ref, rel=0.03)
