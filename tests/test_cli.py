@@ -40,12 +40,24 @@ def test_analyze_examples(tmp_path, name, capsys):
     assert res["modal"]["stable"] is True
     assert len(res["modal"]["natural_frequencies_hz"]) == 8
     assert res["campbell"]["synchronous_crossings"]
-    for png in ("rotor_profile.png", "mode_shapes.png", "campbell.png"):
+    for png in ("rotor_profile.png", "mode_shapes.png", "campbell.png", "bearing_AMB-A.png"):
         data = (out / png).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
     html = (out / "report.html").read_text()
-    assert "campbell.png" in html and res["name"] in html
+    assert "campbell.png" in html and res["name"] in html and "bearing_AMB-A.png" in html
+    assert res["bearings"][0]["load_capacity_N"] > 0
     assert "report.html" in capsys.readouterr().out
+
+
+def test_geometric_design_reports_its_feasibility(tmp_path):
+    out = tmp_path / "b"
+    assert main(["analyze", ambopt.example_path("homb_design_b"), "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    b = res["bearings"][0]
+    assert b["mass_kg"] > 0 and b["coil_resistance_ohm"] > 0 and b["feasible"] is False
+    bad = {c["name"] for c in b["constraints"] if not c["satisfied"]}
+    assert bad == {"coil_width", "magnet_arc"}
+    assert "violated by" in (out / "report.html").read_text()
 
 
 def test_report_rerenders_from_saved_results(tmp_path):

@@ -74,6 +74,60 @@ def _table(rows: list[list[Any]], head: list[str]) -> str:
     return f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>"
 
 
+def _bearings_table(bearings: list[dict[str, Any]]) -> str:
+    rows = [
+        [
+            b["name"],
+            b["node"],
+            b["type"],
+            b["stiffness_N_per_m"][0][0],
+            b["damping_N_s_per_m"][0][0],
+            b.get("position_stiffness_N_per_m"),
+            b.get("current_stiffness_N_per_A"),
+            b.get("bias_flux_density_T"),
+            b.get("load_capacity_N"),
+            b.get("mass_kg"),
+            b.get("coil_resistance_ohm"),
+            b.get("coil_inductance_H"),
+        ]
+        for b in bearings
+    ]
+    head = [
+        "name",
+        "node",
+        "type",
+        "k_yy in K (N/m)",
+        "c_yy in C (N·s/m)",
+        "position stiffness (N/m)",
+        "current stiffness (N/A)",
+        "bias B (T)",
+        "load capacity (N)",
+        "mass (kg)",
+        "coil R (Ω)",
+        "coil L (H)",
+    ]
+    parts = [_table(rows, head)]
+    for b in bearings:
+        if b.get("constraints"):
+            crow = [
+                [
+                    c["name"],
+                    c["value"],
+                    c["kind"],
+                    c["limit"],
+                    c["unit"],
+                    "ok" if c["satisfied"] else f"violated by {c['violation']:.4g}",
+                    c["reference"],
+                ]
+                for c in b["constraints"]
+            ]
+            parts.append(f"<h3>{html.escape(b['name'])}: feasibility</h3>")
+            parts.append(
+                _table(crow, ["condition", "value", "", "limit", "unit", "status", "source"])
+            )
+    return "".join(parts)
+
+
 def _html(res: dict[str, Any], images: list[str]) -> str:
     parts = [f"<h1>ambopt analysis: {html.escape(res['name'])}</h1>"]
     rotor = res.get("rotor", {})
@@ -82,17 +136,7 @@ def _html(res: dict[str, Any], images: list[str]) -> str:
         parts.append(_table([[k, v] for k, v in rotor.items()], ["quantity", "value (SI)"]))
     if res.get("bearings"):
         parts.append("<h2>Bearings</h2>")
-        rows = [
-            [
-                b["name"],
-                b["node"],
-                b["type"],
-                str(b.get("stiffness_N_per_m")),
-                str(b.get("damping_N_s_per_m")),
-            ]
-            for b in res["bearings"]
-        ]
-        parts.append(_table(rows, ["name", "node", "type", "k (N/m)", "c (N·s/m)"]))
+        parts.append(_bearings_table(res["bearings"]))
     modal = res.get("modal")
     if modal:
         parts.append(
