@@ -378,8 +378,16 @@ def test_examples_bearing_section():
     assert b["type"] == "homopolar" and b["position_stiffness_N_per_m"] < 0
     assert b["current_stiffness_N_per_A"] > 0 and b["load_capacity_N"] > 0
     assert 0 < b["bias_flux_density_T"] < 2.0
-    k_eff = b["current_stiffness_N_per_A"] * 23620.0 + b["position_stiffness_N_per_m"]
-    assert b["stiffness_N_per_m"][0][0] == pytest.approx(k_eff, rel=1e-12)
+    # with a dynamic control loop only the open-loop stiffness enters K
+    assert b["stiffness_N_per_m"][0][0] == pytest.approx(b["position_stiffness_N_per_m"])
+    # with an ideal PD the feedback joins it: k = K_i P + k_pos
+    cfg = ambopt.load_config(ambopt.example_path("homb_rotor"))
+    pd = {"model": "ideal_pd", "proportional_A_per_m": 23620.0, "derivative_A_s_per_m": 23.62}
+    sys_pd = ambopt.build_system(ambopt.apply_overrides(cfg, {"bearings.0.control": pd}))
+    act = sys_pd.bearings[0].actuator
+    k_eff = act.current_stiffness * 23620.0 + act.position_stiffness
+    assert sys_pd.bearings[0].k[0, 0] == pytest.approx(k_eff, rel=1e-12)
+    assert sys_pd.bearings[0].c[0, 0] == pytest.approx(act.current_stiffness * 23.62, rel=1e-12)
 
 
 # Reference Table 10/11 (ch. 9) Pareto designs: (I_b, N, A_g, R_r, w_p, r_c, r_s), mass kg

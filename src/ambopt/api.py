@@ -10,8 +10,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from .analysis.campbell import campbell
-from .analysis.modal import modal_analysis
+from .analysis.harmonic import unbalance_response
+from .analysis.modal import closed_loop_of, modal_analysis
+from .analysis.sensitivity import sensitivity
 from .config.loader import load_config
 from .config.schema import SystemConfig
 from .results import AnalysisResults, bearings_list, geometry_dict, rotor_summary
@@ -30,8 +34,24 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
     """
     cfg = config if isinstance(config, SystemConfig) else load_config(config)
     system = build_system(cfg)
-    modal = modal_analysis(system)
+    cl = closed_loop_of(system)
+    modal = modal_analysis(system, closed_loop=cl if cl is not None else False)
     camp = campbell(system) if cfg.analysis.campbell else None
+    unb = None
+    if cfg.unbalances:
+        unb = unbalance_response(system, nodes=cfg.analysis.response_nodes, closed_loop=cl)
+    sens = None
+    eig = None
+    if cl is not None:
+        a = cfg.analysis
+        sens = sensitivity(
+            cl,
+            cfg.operating.speed_rpm,
+            a.sensitivity_min_frequency_hz,
+            a.sensitivity_max_frequency_hz,
+            a.n_sensitivity_frequencies,
+        )
+        eig = np.linalg.eigvals(cl.A(cfg.operating.speed_rpm * np.pi / 30))
     return AnalysisResults(
         name=cfg.name,
         rotor=rotor_summary(system),
@@ -40,4 +60,7 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
         campbell=camp,
         geometry=geometry_dict(system),
         n_mode_shapes=cfg.analysis.n_mode_shape_plots,
+        unbalance=unb,
+        sensitivity=sens,
+        closed_loop_eigenvalues=eig,
     )

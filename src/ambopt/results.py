@@ -14,7 +14,9 @@ import numpy as np
 
 from .analysis.actuator import actuator_report
 from .analysis.campbell import CampbellResult
+from .analysis.harmonic import UnbalanceResponse
 from .analysis.modal import ModalResult
+from .analysis.sensitivity import SensitivityResult
 from .system.model import System
 
 __all__ = ["AnalysisResults", "RotorSummary", "clean_json", "geometry_dict", "rotor_summary"]
@@ -140,6 +142,9 @@ class AnalysisResults:
     campbell: CampbellResult | None
     geometry: dict[str, Any]
     n_mode_shapes: int = 4
+    unbalance: UnbalanceResponse | None = None
+    sensitivity: SensitivityResult | None = None
+    closed_loop_eigenvalues: np.ndarray | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict of the results.json contract (plus geometry and shapes)."""
@@ -154,6 +159,18 @@ class AnalysisResults:
         }
         if self.campbell is not None:
             d["campbell"] = self.campbell.to_dict()
+        if self.unbalance is not None:
+            d["unbalance_response"] = self.unbalance.to_dict()
+        if self.sensitivity is not None:
+            d["sensitivity"] = self.sensitivity.to_dict()
+        if self.closed_loop_eigenvalues is not None:
+            ev = self.closed_loop_eigenvalues
+            d["modal"]["closed_loop"] = True
+            d["eigenvalues"] = {
+                "speed_rpm": self.modal.speed_rpm,
+                "real_per_s": ev.real.tolist(),
+                "imag_rad_per_s": ev.imag.tolist(),
+            }
         return clean_json(d)
 
 

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
 from ..system.model import System
-from .modal import ModalResult, modal_analysis
+from .modal import ModalResult, closed_loop_of, modal_analysis
 
 __all__ = ["CampbellResult", "campbell", "mac_matrix", "synchronous_crossings"]
 
@@ -37,6 +37,16 @@ class CampbellResult:
     damping_ratios: NDArray
     whirl: tuple[tuple[str, ...], ...]  # [speed][branch]
     kinds: tuple[str, ...]  # kind of each branch at the first speed
+    max_real_part_per_s: tuple[float, ...] = ()  # per speed, over all lateral modes
+    stability: tuple[str, ...] = ()  # per speed
+
+    @property
+    def instability_onset_rpm(self) -> float | None:
+        """First speed of the range at which the system is unstable (None if never)."""
+        for rpm, st in zip(self.speeds_rpm, self.stability, strict=False):
+            if st == "unstable":
+                return float(rpm)
+        return None
 
     @property
     def n_branches(self) -> int:
@@ -64,6 +74,9 @@ class CampbellResult:
             "branch_whirl": self.branch_whirl(),
             "branch_kind": list(self.kinds),
             "synchronous_crossings": crossings,
+            "max_real_part_per_s": list(self.max_real_part_per_s),
+            "stability": list(self.stability),
+            "instability_onset_rpm": self.instability_onset_rpm,
         }
 
 
@@ -112,8 +125,16 @@ def campbell(
     speeds = np.asarray(speeds_rpm, dtype=float)
     n_modes = cfg.analysis.n_modes if n_modes is None else n_modes
     n_track = n_modes + 4  # candidates beyond the window let branches re-enter
+    cl = closed_loop_of(system)
     results: list[ModalResult] = [
-        modal_analysis(system, rpm, n_modes=n_track, max_frequency_hz=None) for rpm in speeds
+        modal_analysis(
+            system,
+            rpm,
+            n_modes=n_track,
+            max_frequency_hz=None,
+            closed_loop=cl if cl is not None else False,
+        )
+        for rpm in speeds
     ]
     first = results[0]
     nb = min(n_modes, first.eigenvalues.size)
@@ -152,4 +173,6 @@ def campbell(
         damping_ratios=zeta,
         whirl=tuple(tuple(w) for w in whirl),
         kinds=tuple(first.kinds[:nb]),
+        max_real_part_per_s=tuple(float(r.max_real_part_per_s) for r in results),
+        stability=tuple(r.stability for r in results),
     )

@@ -20,6 +20,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
+from ..system.closed_loop import ClosedLoop, build_closed_loop, has_loops
 from ..system.model import System
 
 __all__ = [
@@ -48,6 +49,7 @@ class Modes:
     shapes: NDArray
     all_eigenvalues: NDArray
     complete: bool = True  # False: only the lowest modes were solved (sparse path)
+    extra_max_real: float = -np.inf  # eigenvalues not listed but judged (electronics)
 
 
 def _dense_eig(M, D, K) -> tuple[NDArray, NDArray]:
@@ -309,6 +311,7 @@ def _select(
     # so they are counted, not classified: each free axial/torsional motion takes
     # two; any more are lateral rigid-body motions (Re λ = 0: marginal).
     maxre = float(np.max(lam.real[lateral & ~rigid], initial=-np.inf))
+    maxre = max(maxre, modes.extra_max_real)
     n_rigid_all = int(np.count_nonzero(np.abs(modes.all_eigenvalues) < rigid_tol))
     if n_rigid_all > 2 * n_free:
         maxre = max(maxre, 0.0)
@@ -326,19 +329,51 @@ def modal_analysis(
     speed_rpm: float | None = None,
     n_modes: int | None = None,
     max_frequency_hz: float | None = None,
+    closed_loop: ClosedLoop | bool | None = True,
 ) -> ModalResult:
     """Modes of a system at a spin speed (default: the config's operating speed).
 
-    At rest the whirl of degenerate pairs is undefined; shapes and whirl are then
-    taken at a probe spin of 1e-3 rad/s (the limit Ω → 0⁺), frequencies at Ω = 0.
+    With AMB ``loop`` controls the modes are those of the closed loop (rotor,
+    actuators and electronics); ``closed_loop=False`` gives the mechanical model
+    with the AMBs' open-loop stiffness.  At rest the whirl of degenerate pairs is
+    undefined; shapes and whirl are then taken at a probe spin of 1e-3 rad/s (the
+    limit Ω → 0⁺), frequencies at Ω = 0.
     """
     cfg = system.config
     rpm = cfg.operating.speed_rpm if speed_rpm is None else float(speed_rpm)
     n_modes = cfg.analysis.n_modes if n_modes is None else n_modes
     fmax = cfg.analysis.max_frequency_hz if max_frequency_hz is None else max_frequency_hz
+    cl = None
+    if closed_loop is True:
+        cl = closed_loop_of(system)
+    elif isinstance(closed_loop, ClosedLoop):
+        cl = closed_loop
     return modes_at_speed(
-        system.M, system.C, system.G, system.K, rpm, n_modes, fmax, system.rotor.nodes
+        system.M, system.C, system.G, system.K, rpm, n_modes, fmax, system.rotor.nodes, cl
     )
+
+
+def closed_loop_of(system: System) -> ClosedLoop | None:
+    """The system's closed loop, or None when no AMB has a ``loop`` control."""
+    if not has_loops(system):
+        return None
+    return build_closed_loop(system)
+
+
+def _closed_loop_modes(cl: ClosedLoop, speed_rad_s: float) -> tuple[Modes, NDArray]:
+    """Eigen-solution of the closed loop; also flags eigenvalues of the electronics."""
+    lam, vec = sla.eig(cl.A(speed_rad_s))
+    n = cl.n_dof
+    keep = lam.imag >= -1e-12 * np.maximum(np.abs(lam), 1.0)
+    lam_k, vec_k = lam[keep], vec[:n, keep]
+    order = np.argsort(np.abs(lam_k), kind="stable")
+    lam_k, vec_k = lam_k[order], vec_k[:, order]
+    sub = slice(2 * n, cl.n_states)
+    own = np.linalg.eigvals(cl.A(speed_rad_s)[sub, sub]) if cl.n_states > 2 * n else np.zeros(0)
+    elec = np.array(
+        [bool(own.size) and np.min(np.abs(own - x)) <= 1e-3 * abs(x) for x in lam_k], dtype=bool
+    )
+    return Modes(lam_k, vec_k, lam), elec
 
 
 def modes_at_speed(
@@ -350,12 +385,23 @@ def modes_at_speed(
     n_modes: int,
     max_frequency_hz: float | None,
     nodes_m: NDArray,
+    closed_loop: ClosedLoop | None = None,
 ) -> ModalResult:
     """`modal_analysis` on explicit matrices (see there)."""
     omega = rpm_to_rad_s(speed_rpm)
     mass_diag = np.asarray(M.diagonal() if sp.issparse(M) else np.diag(M), dtype=float)
     n_req = n_modes + 12
-    modes = complex_modes(M, C, G, K, omega, n_req)
+
+    def solve(om: float) -> Modes:
+        if closed_loop is None:
+            return complex_modes(M, C, G, K, om, n_req)
+        md, elec = _closed_loop_modes(closed_loop, om)
+        # electronics eigenvalues are not rotor modes: drop them from the list
+        keep = ~elec
+        extra = float(np.max(md.eigenvalues.real[elec], initial=-np.inf))
+        return Modes(md.eigenvalues[keep], md.shapes[:, keep], md.all_eigenvalues, True, extra)
+
+    modes = solve(omega)
     n_free = _free_axial_torsional(K)
     scale = _frequency_scale(M, K)
     lam, shp, kinds, lat, n_rigid, maxre, n_over = _select(
@@ -363,7 +409,7 @@ def modes_at_speed(
     )
     has_gyro = (G.count_nonzero() if sp.issparse(G) else np.count_nonzero(G)) > 0
     if omega == 0.0 and has_gyro and lam.size:
-        probe = complex_modes(M, C, G, K, ZERO_SPEED_PROBE, n_req)
+        probe = solve(ZERO_SPEED_PROBE)
         lam_p, shp_p, kinds_p, lat_p, *_ = _select(
             probe, mass_diag, n_modes, max_frequency_hz, n_free, scale
         )

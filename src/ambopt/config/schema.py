@@ -42,6 +42,7 @@ __all__ = [
     "ShaftSection",
     "SupportConfig",
     "SystemConfig",
+    "Unbalance",
 ]
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -335,6 +336,81 @@ class IdealPD(_Strict):
     derivative_A_s_per_m: NonNegFloat = 0.0
 
 
+class FilterConfig(_Strict):
+    """A filter stage in the controller path.
+
+    ``lead_lag``: gain, zero_rad_per_s, pole_rad_per_s (eqs. 48/50);
+    ``notch``: center_rad_per_s, damping (eq. 52); ``low_pass``: cutoff_rad_per_s, order,
+    kind ("butterworth" or "repeated"); ``rational``: num, den (descending powers of s).
+    """
+
+    type: Literal["lead_lag", "notch", "low_pass", "rational"]
+    gain: FiniteFloat = 1.0
+    zero_rad_per_s: PositiveFloat | None = None
+    pole_rad_per_s: PositiveFloat | None = None
+    center_rad_per_s: PositiveFloat | None = None
+    damping: NonNegFloat | None = None
+    cutoff_rad_per_s: PositiveFloat | None = None
+    order: Annotated[int, Field(ge=1, le=12)] = 1
+    kind: Literal["butterworth", "repeated"] = "butterworth"
+    num: list[FiniteFloat] | None = None
+    den: list[FiniteFloat] | None = None
+
+    @model_validator(mode="after")
+    def _params(self) -> FilterConfig:
+        need = {
+            "lead_lag": ("zero_rad_per_s", "pole_rad_per_s"),
+            "notch": ("center_rad_per_s", "damping"),
+            "low_pass": ("cutoff_rad_per_s",),
+            "rational": ("num", "den"),
+        }[self.type]
+        missing = [k for k in need if getattr(self, k) is None]
+        if missing:
+            raise ValueError(f"a {self.type} filter needs {', '.join(missing)}")
+        if self.type == "rational" and self.num is not None and self.den is not None:
+            if len([c for c in self.num]) > len(self.den):
+                raise ValueError("rational filter must be proper: len(num) <= len(den)")
+        return self
+
+
+class ControlLoop(_Strict):
+    """One axis chain, used for both axes of the bearing: sensor → [filters] → PD →
+    amplifier → (optional actuator low-pass) → current (reference §§ 2.3, 4.1).
+
+    The injection point of the sensitivity function (ISO 14839-3) is between the
+    sensor and the controller.
+    """
+
+    model: Literal["loop"] = "loop"
+    sensor_gain_V_per_m: PositiveFloat
+    sensor_time_constant_s: NonNegFloat = 0.0
+    proportional: NonNegFloat
+    derivative_s: NonNegFloat = 0.0
+    proportional_time_constant_s: NonNegFloat = 0.0
+    derivative_time_constant_s: NonNegFloat = 0.0
+    derivative_filter_order: Annotated[int, Field(ge=0, le=4)] = 2
+    filters: list[FilterConfig] = Field(default_factory=list)
+    amplifier_gain_A_per_V: PositiveFloat
+    amplifier_bandwidth_rad_per_s: PositiveFloat
+    amplifier_voltage_limit_V: PositiveFloat | None = None
+    amplifier_current_limit_A: PositiveFloat | None = None
+    actuator_natural_frequency_rad_per_s: PositiveFloat | None = None
+    actuator_damping_ratio: NonNegFloat = 0.7
+
+    @model_validator(mode="after")
+    def _proper(self) -> ControlLoop:
+        if (
+            self.derivative_s > 0
+            and self.proportional_time_constant_s == 0
+            and (self.derivative_time_constant_s == 0 or self.derivative_filter_order == 0)
+        ):
+            raise ValueError(
+                "a derivative gain needs a filter: set derivative_time_constant_s > 0 "
+                "(with derivative_filter_order >= 1) or proportional_time_constant_s > 0"
+            )
+        return self
+
+
 class _AMBBase(_Strict):
     name: str
     node: Annotated[int, Field(ge=1)]
@@ -346,7 +422,7 @@ class _AMBBase(_Strict):
     rotor_material: str
     coil_resistance_ohm: PositiveFloat | None = None
     coil_inductance_H: PositiveFloat | None = None
-    control: IdealPD | None = None
+    control: IdealPD | ControlLoop | None = Field(default=None, discriminator="model")
 
 
 class HeteropolarGeometryConfig(_Strict):
@@ -497,6 +573,15 @@ class OperatingConfig(_Strict):
         return v
 
 
+class Unbalance(_Strict):
+    """A mass unbalance m·e (kg·m) at a node, at a phase angle from +y towards +z."""
+
+    name: str = ""
+    node: Annotated[int, Field(ge=1)]
+    amount_kg_m: NonNegFloat
+    phase_deg: FiniteFloat = 0.0
+
+
 class AnalysisConfig(_Strict):
     """What `analyze` computes and reports."""
 
@@ -504,6 +589,11 @@ class AnalysisConfig(_Strict):
     max_frequency_hz: PositiveFloat | None = None
     campbell: bool = True
     n_mode_shape_plots: Annotated[int, Field(ge=0, le=12)] = 4
+    n_response_speeds: Annotated[int, Field(ge=10, le=5000)] = 300
+    response_nodes: list[Annotated[int, Field(ge=1)]] | None = None
+    sensitivity_min_frequency_hz: PositiveFloat = 1.0
+    sensitivity_max_frequency_hz: PositiveFloat = 2000.0
+    n_sensitivity_frequencies: Annotated[int, Field(ge=20, le=5000)] = 400
 
 
 class SystemConfig(_Strict):
@@ -518,6 +608,7 @@ class SystemConfig(_Strict):
     point_masses: list[PointMass] = Field(default_factory=list)
     bearings: list[Bearing] = Field(default_factory=list)
     sensors: list[Sensor] = Field(default_factory=list)
+    unbalances: list[Unbalance] = Field(default_factory=list)
     support: SupportConfig = SupportConfig()
     operating: OperatingConfig = OperatingConfig()
     analysis: AnalysisConfig = AnalysisConfig()
@@ -549,6 +640,7 @@ class SystemConfig(_Strict):
             ("point_masses", self.point_masses),
             ("bearings", self.bearings),
             ("sensors", self.sensors),
+            ("unbalances", self.unbalances),
         ):
             for i, item in enumerate(items):
                 if item.node > n:
@@ -571,6 +663,9 @@ class SystemConfig(_Strict):
                 problems.append(
                     f"sensors.{i}.bearing: unknown bearing {s.bearing!r} (defined: {bnames})"
                 )
+        for k in self.analysis.response_nodes or []:
+            if k > n:
+                problems.append(f"analysis.response_nodes: {k} is out of range 1..{n}")
         if problems:
             raise ValueError("; ".join(problems))
         return self

@@ -17,10 +17,13 @@ from matplotlib.patches import Polygon, Rectangle
 __all__ = [
     "actuator_figure",
     "campbell_figure",
+    "eigenvalue_map_figure",
     "mode_shapes_figure",
     "orbit_semi_major",
     "rotor_profile_figure",
     "save_figure",
+    "sensitivity_figure",
+    "unbalance_figure",
 ]
 
 WHIRL_COLORS = {
@@ -313,4 +316,110 @@ def actuator_figure(bearing: dict[str, Any]) -> Figure:
     ax2.grid(True, axis="y", lw=0.3)
     ax2.legend(fontsize=7)
     fig.tight_layout()
+    return fig
+
+
+def eigenvalue_map_figure(eig: dict[str, Any], modal: dict[str, Any] | None = None) -> Figure:
+    """Closed-loop eigenvalues in the complex plane (like the reference's Fig. 25):
+    all of them, and the listed rotor modes highlighted."""
+    re = np.asarray(eig["real_per_s"])
+    im = np.asarray(eig["imag_rad_per_s"])
+    fig = Figure(figsize=(10, 4.5))
+    for k, (lim, title) in enumerate(((None, "all eigenvalues"), (True, "rotor modes"))):
+        ax = fig.add_subplot(1, 2, k + 1)
+        ax.scatter(re, im / (2 * np.pi), s=9, c="0.5", label="closed loop")
+        if lim and modal:
+            fn = np.asarray(modal["natural_frequencies_hz"])
+            z = np.asarray(modal["damping_ratios"])
+            wn = 2 * np.pi * fn
+            ax.scatter(
+                -z * wn,
+                wn * np.sqrt(np.clip(1 - z * z, 0, None)) / (2 * np.pi),
+                s=28,
+                facecolors="none",
+                edgecolors="tab:red",
+                label="listed modes",
+            )
+            top = 1.3 * fn.max() if fn.size else 1.0
+            ax.set_ylim(-0.05 * top, top)
+            ax.set_xlim(min(-1.0, 1.3 * float(np.min(-z * wn))) if fn.size else -1, None)
+        ax.axvline(0, color="k", lw=0.6)
+        ax.set_xlabel("real part (1/s)")
+        ax.set_ylabel("imaginary part (Hz)")
+        ax.set_title(f"{title} at {eig['speed_rpm']:.0f} rpm", fontsize=10)
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def unbalance_figure(unb: dict[str, Any]) -> Figure:
+    """Unbalance response Bode plot: orbit semi-major axis and phase of y against speed
+    at each response node, with the critical speeds and the operating speed."""
+    s = np.asarray(unb["speeds_rpm"])
+    amp = np.asarray(unb["amplitude_m"])
+    ph = np.asarray(unb["phase_y_deg"])
+    fig = Figure(figsize=(9, 6.5))
+    ax = fig.add_subplot(2, 1, 1)
+    ax2 = fig.add_subplot(2, 1, 2, sharex=ax)
+    for j, node in enumerate(unb["nodes"]):
+        ax.semilogy(s, amp[j] * 1e6, label=f"node {node}")
+        ax2.plot(s, ph[j], lw=0.9)
+    for c, af in zip(unb["critical_speeds_rpm"], unb["amplification_factors"], strict=False):
+        ax.axvline(c, color="k", ls=":", lw=0.8)
+        label = f"{c:.0f} rpm" + (f", AF {af:.2f}" if af else "")
+        ax.annotate(
+            label, (c, ax.get_ylim()[1]), xytext=(3, -12), textcoords="offset points", fontsize=7
+        )
+    if unb.get("operating_speed_rpm"):
+        ax.axvline(unb["operating_speed_rpm"], color="tab:orange", lw=1, label="operating")
+    ax.set_ylabel("amplitude (µm, orbit semi-major)")
+    ax.set_title("Unbalance response", fontsize=10)
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=7)
+    ax2.set_ylabel("phase of y (deg)")
+    ax2.set_xlabel("spin speed (rpm)")
+    ax2.grid(True, lw=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def sensitivity_figure(sens: dict[str, Any]) -> Figure:
+    """Sensitivity magnitude of every axis with the ISO 14839-3 zone bands."""
+    fig = Figure(figsize=(9, 5))
+    ax = fig.add_subplot()
+    fmax = 1.0
+    for a in sens["axes"]:
+        f = np.asarray(a["frequencies_hz"])
+        fmax = max(fmax, float(f.max()))
+        ax.loglog(
+            f,
+            a["magnitude"],
+            label=f"{a['bearing']} {a['axis']}: peak {a['peak']:.2f} "
+            f"({a['peak_db']:.1f} dB) at {a['frequency_hz']:.0f} Hz, zone {a['zone']}",
+        )
+    bands = (
+        (0, 3, "#d8f0d8", "A"),
+        (3, 4, "#fff3c4", "B"),
+        (4, 5, "#ffd9b0", "C"),
+        (5, 1e3, "#f8c4c4", "D"),
+    )
+    for lo, hi, col, z in bands:
+        ax.axhspan(max(lo, 1e-3), hi, color=col, alpha=0.6, zorder=0)
+        if hi < 1e3:
+            ax.axhline(hi, color="0.4", lw=0.6, ls="--")
+        ax.text(
+            fmax * 0.9,
+            (max(lo, 1.5) * min(hi, 8)) ** 0.5 if z != "A" else 1.6,
+            z,
+            ha="right",
+            fontsize=9,
+            color="0.3",
+        )
+    ax.set_ylim(0.05, max(8.0, 1.3 * sens["peak"]))
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("|G_s| (sensitivity)")
+    ax.set_title(f"ISO 14839-3 sensitivity at {sens['speed_rpm']:.0f} rpm", fontsize=10)
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=7, loc="lower right")
     return fig

@@ -50,6 +50,15 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
             fig = plots.actuator_figure(b)
             safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in b["name"])
             files.append(plots.save_figure(fig, out / f"bearing_{safe}.png"))
+    if "eigenvalues" in results:
+        fig = plots.eigenvalue_map_figure(results["eigenvalues"], results.get("modal"))
+        files.append(plots.save_figure(fig, out / "eigenvalues.png"))
+    if "unbalance_response" in results:
+        fig = plots.unbalance_figure(results["unbalance_response"])
+        files.append(plots.save_figure(fig, out / "unbalance_response.png"))
+    if "sensitivity" in results:
+        fig = plots.sensitivity_figure(results["sensitivity"])
+        files.append(plots.save_figure(fig, out / "sensitivity.png"))
     if "campbell" in results:
         speed = results.get("modal", {}).get("speed_rpm")
         fig = plots.campbell_figure(results["campbell"], speed)
@@ -158,6 +167,45 @@ def _html(res: dict[str, Any], images: list[str]) -> str:
             for i in range(len(modal["natural_frequencies_hz"]))
         ]
         parts.append(_table(rows, ["mode", "fn (Hz)", "fd (Hz)", "ζ", "AF", "kind", "whirl"]))
+    unb = res.get("unbalance_response")
+    if unb:
+        parts.append("<h2>Unbalance response</h2>")
+        rows = [
+            [
+                p["node"],
+                p["speed_rpm"],
+                p["amplitude_m"],
+                p["amplification_factor"],
+                p["separation_margin_pct"],
+                p["required_margin_pct"],
+            ]
+            for p in unb["peaks"]
+        ]
+        parts.append(
+            _table(
+                rows,
+                [
+                    "node",
+                    "critical speed (rpm)",
+                    "peak amplitude (m)",
+                    "AF (half power)",
+                    "separation margin (%)",
+                    "API 617 required (%)",
+                ],
+            )
+        )
+    sens = res.get("sensitivity")
+    if sens:
+        parts.append(
+            f"<h2>Sensitivity (ISO 14839-3) at {_fmt(sens['speed_rpm'])} rpm</h2>"
+            f"<p>peak {_fmt(sens['peak'])} ({_fmt(sens['peak_db'])} dB): zone "
+            f"<b>{html.escape(sens['zone'])}</b></p>"
+        )
+        rows = [
+            [a["bearing"], a["axis"], a["peak"], a["peak_db"], a["frequency_hz"], a["zone"]]
+            for a in sens["axes"]
+        ]
+        parts.append(_table(rows, ["bearing", "axis", "peak", "dB", "at (Hz)", "zone"]))
     camp = res.get("campbell")
     if camp and camp.get("synchronous_crossings"):
         parts.append("<h2>Synchronous (1X) crossings of the Campbell diagram</h2>")

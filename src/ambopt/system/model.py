@@ -15,7 +15,7 @@ import scipy.sparse as sp
 from ..actuators.build import build_actuator
 from ..actuators.heteropolar import HeteropolarAMB
 from ..actuators.homopolar import HomopolarAMB
-from ..config.schema import LinearBearing, SystemConfig
+from ..config.schema import IdealPD, LinearBearing, SystemConfig
 from ..rotor.assembly import RotorModel, build_rotor
 
 __all__ = ["BearingModel", "System", "build_system"]
@@ -76,8 +76,9 @@ def _amb_model(b, config: SystemConfig) -> BearingModel:
     act = build_actuator(b, config)
     kpos = act.position_stiffness
     ki = act.current_stiffness
-    P = b.control.proportional_A_per_m if b.control else 0.0
-    D = b.control.derivative_A_s_per_m if b.control else 0.0
+    ideal = isinstance(b.control, IdealPD)
+    P = b.control.proportional_A_per_m if ideal else 0.0
+    D = b.control.derivative_A_s_per_m if ideal else 0.0
     eye = np.eye(2)
     return BearingModel(b.name, b.node - 1, b.type, (kpos + ki * P) * eye, ki * D * eye, act, P, D)
 

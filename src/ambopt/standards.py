@@ -1,0 +1,54 @@
+"""Standards: ISO 14839-2 vibration zones, ISO 14839-3 sensitivity zones, API 617
+amplification factor and separation margin (reference ch. 7, Table 4)."""
+
+from __future__ import annotations
+
+import math
+
+__all__ = [
+    "api617_required_separation_margin",
+    "iso14839_2_zone",
+    "iso14839_3_zone",
+    "separation_margin",
+]
+
+# ISO 14839-3 peak sensitivity bounds (magnitude): A < 3 (9.5 dB) < B < 4 (12 dB) < C < 5 (14 dB)
+SENSITIVITY_BOUNDS = (3.0, 4.0, 5.0)
+# ISO 14839-2 displacement bounds as fractions of the minimum clearance
+DISPLACEMENT_BOUNDS = (0.3, 0.4, 0.5)
+
+
+def _zone(value: float, bounds: tuple[float, float, float]) -> str:
+    if not math.isfinite(value):
+        return "D"
+    for z, b in zip("ABC", bounds, strict=True):
+        if value < b:
+            return z
+    return "D"
+
+
+def iso14839_3_zone(peak_sensitivity: float) -> str:
+    """Zone A/B/C/D of a peak sensitivity magnitude (ISO 14839-3; Table 4)."""
+    return _zone(peak_sensitivity, SENSITIVITY_BOUNDS)
+
+
+def iso14839_2_zone(max_displacement: float, min_clearance: float) -> str:
+    """Zone A/B/C/D of a maximum displacement against the minimum clearance (ISO 14839-2)."""
+    return _zone(max_displacement / min_clearance, DISPLACEMENT_BOUNDS)
+
+
+def separation_margin(critical_rpm: float, operating_rpm: float) -> float:
+    """|N_c − N_op| / N_op in percent."""
+    return abs(critical_rpm - operating_rpm) / operating_rpm * 100.0
+
+
+def api617_required_separation_margin(af: float, below_operating: bool) -> float:
+    """API 617 required separation margin (%) of a critical speed with amplification
+    factor AF: none for AF < 2.5; 17 (1 − 1/(AF − 1.5)) for a critical below the
+    operating speed; 10 + 17 (1 − 1/(AF − 1.5)) above it."""
+    if not math.isfinite(af):
+        return 26.0 if not below_operating else 16.0
+    if af < 2.5:
+        return 0.0
+    base = 17.0 * (1.0 - 1.0 / (af - 1.5))
+    return base if below_operating else 10.0 + base

@@ -1,0 +1,322 @@
+"""Closed-loop linear model: rotor, AMB actuators, electronics (and support).
+
+One *channel* per controlled bearing axis (y then z of each AMB with a ``loop``
+control).  Its chain, all linear:
+
+    u_s ──sensor──▶ v_s ;  c = e − v_s ;  c ──controller·filters──▶ v_c
+    v_c ──amplifier──▶ i ──(actuator low-pass)──▶ i_f ;  F = k_d (u_r − u_g) + K_i i_f
+
+u_s is the rotor displacement at the sensor node relative to the support at its
+bearing, plus any sensor runout r; e is the ISO 14839-3 injection signal (zero in
+operation); u_r, u_g are the rotor and support displacements at the actuator;
+k_d = −k_pos > 0 the destabilizing open-loop stiffness (k_pos u_r is already in K).
+The support, if flexible, moves with its compliance under the reaction −F.
+
+State X = [q, q̇, x_e, x_g] (mechanical DOFs, their rates, electronics, support):
+Ẋ = (A₀ + Ω A₁) X + B_e e + B_f f + B_r r, with outputs as linear maps of X and the
+inputs.  Frequencies in rad/s inside.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import NDArray
+
+from ..config.schema import ControlLoop, SystemConfig
+from ..electronics import blocks as bl
+from ..electronics.tf import StateSpace, TransferFunction, realize
+from .model import System
+
+__all__ = ["Channel", "ClosedLoop", "build_closed_loop", "channel_chain", "has_loops"]
+
+
+def has_loops(system: System) -> bool:
+    """True when some AMB of the system has a ``loop`` control (electronics)."""
+    return any(isinstance(getattr(b, "control", None), ControlLoop) for b in system.config.bearings)
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One controlled axis: where it senses and acts, and its chain's blocks."""
+
+    bearing: str
+    axis: int  # 0 = y, 1 = z
+    sensor_dof: int
+    actuator_dof: int
+    bearing_index: int
+    current_stiffness: float  # N/A
+    destabilizing_stiffness: float  # N/m, −k_pos
+    inductance: float | None  # H
+    resistance: float | None  # Ω
+    sensor: TransferFunction
+    controller: TransferFunction  # PD times filters
+    amplifier: TransferFunction
+    actuator: TransferFunction | None
+
+    @property
+    def label(self) -> str:
+        """'NAME.y' or 'NAME.z'."""
+        return f"{self.bearing}.{'yz'[self.axis]}"
+
+    def loop_tf_without_rotor(self, s: NDArray) -> NDArray:
+        """K_i · actuator · amplifier · controller · sensor at s: force per metre of
+        sensed displacement (N/m), the controller part of eq. 99."""
+        out = self.sensor(s) * self.controller(s) * self.amplifier(s) * self.current_stiffness
+        if self.actuator is not None:
+            out = out * self.actuator(s)
+        return out
+
+
+def channel_chain(
+    c: ControlLoop,
+) -> tuple[TransferFunction, TransferFunction, TransferFunction, TransferFunction | None]:
+    """Sensor, controller (PD × filters), amplifier and actuator transfer functions."""
+    sen = bl.sensor(c.sensor_gain_V_per_m, c.sensor_time_constant_s)
+    ctl = bl.pd_controller(
+        c.proportional,
+        c.derivative_s,
+        c.proportional_time_constant_s,
+        c.derivative_time_constant_s,
+        c.derivative_filter_order,
+    )
+    for f in c.filters:
+        if f.type == "lead_lag":
+            ctl = ctl * bl.lead_lag(f.gain, f.zero_rad_per_s, f.pole_rad_per_s)
+        elif f.type == "notch":
+            ctl = ctl * bl.notch(f.center_rad_per_s, f.damping)
+        elif f.type == "low_pass":
+            ctl = ctl * bl.low_pass(f.cutoff_rad_per_s, f.order, f.kind)
+            if f.gain != 1.0:
+                ctl = ctl * TransferFunction.of([f.gain], [1.0])
+        else:
+            ctl = ctl * TransferFunction.of(f.num, f.den)
+    amp = bl.amplifier(c.amplifier_gain_A_per_V, c.amplifier_bandwidth_rad_per_s)
+    act = None
+    if c.actuator_natural_frequency_rad_per_s is not None:
+        act = bl.actuator_low_pass(c.actuator_natural_frequency_rad_per_s, c.actuator_damping_ratio)
+    return sen, ctl, amp, act
+
+
+@dataclass(frozen=True)
+class _Chain:
+    """Block-diagonal electronics of all channels with named outputs.
+
+    Every output o is C_o x_e + D_o^u u + D_o^e e (u: sensor inputs, e: injections).
+    """
+
+    A: NDArray
+    Bu: NDArray
+    Be: NDArray
+    out: dict[str, tuple[NDArray, NDArray, NDArray]]
+
+
+def _chain(channels: list[Channel]) -> _Chain:
+    m = len(channels)
+    blocks = []
+    for ch in channels:
+        parts = [realize(ch.sensor), realize(ch.controller), realize(ch.amplifier)]
+        parts.append(
+            realize(ch.actuator)
+            if ch.actuator is not None
+            else StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1)))
+        )
+        blocks.append(parts)
+    sizes = [[p.n for p in b] for b in blocks]
+    n = int(sum(sum(s) for s in sizes))
+    A = np.zeros((n, n))
+    Bu = np.zeros((n, m))
+    Be = np.zeros((n, m))
+    names = ("v_s", "c", "v_c", "i", "i_f")
+    out = {k: (np.zeros((m, n)), np.zeros((m, m)), np.zeros((m, m))) for k in names}
+    off = 0
+    for a, parts in enumerate(blocks):
+        # each signal as (row over x_e, coefficient of u_a, coefficient of e_a)
+        idx = []
+        for p in parts:
+            idx.append(slice(off, off + p.n))
+            off += p.n
+
+        def feed(p, sl, sig, a=a):
+            """Insert block p driven by signal sig; return its output signal."""
+            cx, cu, ce = sig
+            A[sl, :] += p.B @ cx[None, :]
+            Bu[sl, a] += p.B[:, 0] * cu
+            Be[sl, a] += p.B[:, 0] * ce
+            A[sl, sl] += p.A
+            ox = p.D[0, 0] * cx
+            ox = ox.copy()
+            ox[sl] += p.C[0]
+            return ox, p.D[0, 0] * cu, p.D[0, 0] * ce
+
+        zero = np.zeros(n)
+        v_s = feed(parts[0], idx[0], (zero, 1.0, 0.0))
+        c = (-v_s[0], -v_s[1], 1.0 - v_s[2])  # c = e − v_s
+        v_c = feed(parts[1], idx[1], c)
+        i = feed(parts[2], idx[2], v_c)
+        i_f = feed(parts[3], idx[3], i)
+        for name, sig in zip(names, (v_s, c, v_c, i, i_f), strict=True):
+            out[name][0][a] = sig[0]
+            out[name][1][a, a] = sig[1]
+            out[name][2][a, a] = sig[2]
+    return _Chain(A, Bu, Be, out)
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    """The assembled closed loop of a system (see module docstring)."""
+
+    system: System
+    channels: tuple[Channel, ...]
+    A0: NDArray
+    A1: NDArray  # per unit spin speed (rad/s)
+    Be: NDArray  # injection at the controller input, per channel
+    Bf: NDArray  # external force on each mechanical DOF
+    Br: NDArray  # sensor runout, per channel (m)
+    n_dof: int
+    n_electronics: int
+    n_support: int
+    outputs: dict[str, tuple[NDArray, NDArray, NDArray]] = field(repr=False)
+
+    @property
+    def n_states(self) -> int:
+        """Total number of states."""
+        return int(self.A0.shape[0])
+
+    def A(self, speed_rad_s: float) -> NDArray:
+        """System matrix at spin speed Ω (rad/s)."""
+        return self.A0 + speed_rad_s * self.A1
+
+    def output(self, name: str) -> tuple[NDArray, NDArray, NDArray]:
+        """(C, D_e, D_r) of a channel output: 'v_s', 'c', 'v_c', 'i', 'i_f', 'force'."""
+        return self.outputs[name]
+
+    def displacement_rows(self) -> NDArray:
+        """C of the mechanical displacements q."""
+        n = self.n_dof
+        C = np.zeros((n, self.n_states))
+        C[:, :n] = np.eye(n)
+        return C
+
+
+def build_closed_loop(
+    system: System, support: tuple[NDArray, NDArray, NDArray] | None = None
+) -> ClosedLoop:
+    """Assemble the closed loop of a system whose AMBs have ``loop`` controls.
+
+    Parameters
+    ----------
+    support
+        (A_g, B_g, C_g) of a flexible support realization whose inputs are the forces
+        on the stator and outputs its displacements, both ordered like the channels;
+        None for a rigid support.
+    """
+    cfg: SystemConfig = system.config
+    channels: list[Channel] = []
+    for bi, (bc, bm) in enumerate(zip(cfg.bearings, system.bearings, strict=True)):
+        ctl = getattr(bc, "control", None)
+        if not isinstance(ctl, ControlLoop) or bm.actuator is None:
+            continue
+        sen, con, amp, act = channel_chain(ctl)
+        sensor_node = next((s.node - 1 for s in cfg.sensors if s.bearing == bc.name), bm.node)
+        for axis in (0, 1):
+            channels.append(
+                Channel(
+                    bearing=bc.name,
+                    axis=axis,
+                    sensor_dof=6 * sensor_node + 1 + axis,
+                    actuator_dof=6 * bm.node + 1 + axis,
+                    bearing_index=bi,
+                    current_stiffness=float(bm.actuator.current_stiffness),
+                    destabilizing_stiffness=float(-bm.actuator.position_stiffness),
+                    inductance=bm.actuator.coil_inductance,
+                    resistance=bm.actuator.coil_resistance,
+                    sensor=sen,
+                    controller=con,
+                    amplifier=amp,
+                    actuator=act,
+                )
+            )
+    n = system.n_dof
+    m = len(channels)
+    ch = _chain(channels) if m else _Chain(np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)), {})
+    ne = ch.A.shape[0]
+    Ag, Bg, Cg = (
+        support if support is not None else (np.zeros((0, 0)), np.zeros((0, m)), np.zeros((m, 0)))
+    )
+    ng = Ag.shape[0]
+    N = 2 * n + ne + ng
+    M = system.M.toarray()
+    K = system.K.toarray()
+    Cd = system.C.toarray()
+    G = system.G.toarray()
+    cho = sla.cho_factor(M)
+    Sq = np.zeros((m, n))
+    Bq = np.zeros((m, n))
+    for a, c in enumerate(channels):
+        Sq[a, c.sensor_dof] = 1.0
+        Bq[a, c.actuator_dof] = 1.0
+    ki = np.array([c.current_stiffness for c in channels])
+    kd = np.array([c.destabilizing_stiffness for c in channels])
+    iq, iv = slice(0, n), slice(n, 2 * n)
+    ie, ig = slice(2 * n, 2 * n + ne), slice(2 * n + ne, N)
+    # sensor input u = Sq q − Cg x_g + r ;  i_f = C x_e + Du u + De e
+    Cif, Duif, Deif = ch.out["i_f"] if m else (np.zeros((0, 0)),) * 3
+    # force on the rotor beyond K q: F_extra = K_i i_f − k_d u_g  (per channel)
+    # as a map of the state: rows over X
+    Fx = np.zeros((m, N))
+    Fe = np.zeros((m, m))
+    Fr = np.zeros((m, m))
+    if m:
+        KI = np.diag(ki)
+        Fx[:, iq] = KI @ Duif @ Sq
+        Fx[:, ie] = KI @ Cif
+        Fx[:, ig] = -KI @ Duif @ Cg - np.diag(kd) @ Cg
+        Fe = KI @ Deif
+        Fr = KI @ Duif
+    A0 = np.zeros((N, N))
+    A1 = np.zeros((N, N))
+    A0[iq, iv] = np.eye(n)
+    A0[iv, iq] = -sla.cho_solve(cho, K)
+    A0[iv, iv] = -sla.cho_solve(cho, Cd)
+    A1[iv, iv] = -sla.cho_solve(cho, G)
+    MiBq = sla.cho_solve(cho, Bq.T) if m else np.zeros((n, 0))
+    A0[iv, :] += MiBq @ Fx
+    Be = np.zeros((N, m))
+    Br = np.zeros((N, m))
+    Be[iv] = MiBq @ Fe
+    Br[iv] = MiBq @ Fr
+    if m:
+        A0[ie, iq] += ch.Bu @ Sq
+        A0[ie, ie] += ch.A
+        A0[ie, ig] += -ch.Bu @ Cg
+        Be[ie] = ch.Be
+        Br[ie] = ch.Bu
+    if ng:
+        # stator force −F_total, F_total = k_d (Bq q − Cg x_g) + K_i i_f
+        Ftot_x = Fx.copy()
+        Ftot_x[:, iq] += np.diag(kd) @ Bq
+        A0[ig, ig] += Ag
+        A0[ig, :] += -Bg @ Ftot_x
+        Be[ig] = -Bg @ Fe
+        Br[ig] = -Bg @ Fr
+    Bf = np.zeros((N, n))
+    Bf[iv] = sla.cho_solve(cho, np.eye(n))
+    outputs: dict[str, tuple[NDArray, NDArray, NDArray]] = {}
+    if m:
+        for name, (Cx, Du, De) in ch.out.items():
+            C = np.zeros((m, N))
+            C[:, iq] = Du @ Sq
+            C[:, ie] = Cx
+            C[:, ig] = -Du @ Cg
+            outputs[name] = (C, De, Du)
+        Ftot_x = Fx.copy()
+        Ftot_x[:, iq] += np.diag(kd) @ Bq
+        outputs["force"] = (Ftot_x, Fe, Fr)
+        Cu = np.zeros((m, N))
+        Cu[:, iq] = Sq
+        Cu[:, ig] = -Cg
+        outputs["sensed"] = (Cu, np.zeros((m, m)), np.eye(m))
+    return ClosedLoop(system, tuple(channels), A0, A1, Be, Bf, Br, n, ne, ng, outputs)
