@@ -6,7 +6,6 @@ from __future__ import annotations
 import control
 import numpy as np
 import pytest
-from conftest import STEEL
 from scipy.optimize import brentq
 
 import ambopt
@@ -25,6 +24,8 @@ from ambopt.electronics import (
 )
 from ambopt.standards import api617_required_separation_margin, iso14839_3_zone
 from ambopt.system.closed_loop import build_closed_loop, channel_chain
+
+from conftest import STEEL
 
 BLOCKS = {
     "sensor": sensor(1181.0, 1e-5),
@@ -105,11 +106,11 @@ LOOP = {
     "sensor_gain_V_per_m": 8000.0,
     "sensor_time_constant_s": 1.5924e-6,
     "proportional": 0.1368,
-    "derivative_s": 1.3712e-5,
+    "derivative_s": 6e-5,
     "proportional_time_constant_s": 1e-5,
     "derivative_time_constant_s": 1e-5,
     "filters": [
-        {"type": "lead_lag", "gain": 1.0, "zero_rad_per_s": 300.0, "pole_rad_per_s": 3000.0},
+        {"type": "lead_lag", "gain": 3.0, "zero_rad_per_s": 3000.0, "pole_rad_per_s": 9000.0},
         {"type": "notch", "center_rad_per_s": 8000.0, "damping": 0.1},
     ],
     "amplifier_gain_A_per_V": 1.5623,
@@ -117,18 +118,17 @@ LOOP = {
 }
 
 
-def rigid_rotor_one_amb():
-    """A stiff uniform rotor (E × 1e6) with one Table-3 AMB at its centre of mass: the
-    centre node's y and z see the plant 1/(M s² − k_d), tilt does not reach it."""
-    stiff = dict(STEEL, youngs_modulus_Pa=2.1e17)
+def short_rotor_one_amb():
+    """A short thick steel rotor (0.2 m × 0.1 m, 2 elements: first bending ≈ 30 kHz) with
+    one Table-3 AMB at its centre of mass, so tilt does not reach the bearing node."""
     return ambopt.parse_config(
         {
-            "name": "rigid",
-            "materials": {"s": stiff},
+            "name": "short",
+            "materials": {"s": STEEL},
             "magnetic_materials": {"fe": {"model": "linear", "permeability_H_per_m": 0.002}},
             "rotor": {
                 "sections": [
-                    {"length_m": 0.4, "outer_diameter_m": 0.1, "material": "s", "n_elements": 4}
+                    {"length_m": 0.2, "outer_diameter_m": 0.1, "material": "s", "n_elements": 2}
                 ]
             },
             "bearings": [
@@ -136,7 +136,7 @@ def rigid_rotor_one_amb():
                     "type": "heteropolar",
                     "layout": "c_core",
                     "name": "amb",
-                    "node": 3,
+                    "node": 2,
                     "turns": 500,
                     "bias_current_A": 1.0,
                     "air_gap_m": 5e-4,
@@ -157,45 +157,102 @@ def _loop_tf(cfg):
     return sen * ctl * amp
 
 
-def test_rigid_mass_poles_are_roots_of_characteristic_polynomial():
-    cfg = rigid_rotor_one_amb()
-    system = ambopt.build_system(cfg)
-    act = system.bearings[0].actuator
-    m = system.rotor.mass
-    kd, ki = -act.position_stiffness, act.current_stiffness
+def _python_control_loop(system, cfg, both_axes=False):
+    """y-plane plant from the rotor matrices (state space built here with numpy) and the
+    chain as a python-control transfer function: independent interconnection."""
+    M, K, C = (a.toarray() for a in (system.M, system.K, system.C))
+    n = M.shape[0]
+    j = 6 * (cfg.bearings[0].node - 1) + 1
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+    dofs = [j, j + 1] if both_axes else [j]
+    B = np.vstack([np.zeros((n, len(dofs))), Minv[:, dofs]])
+    Cm = np.zeros((len(dofs), 2 * n))
+    for k, d in enumerate(dofs):
+        Cm[k, d] = 1.0
+    plant = control.ss(A, B, Cm, np.zeros((len(dofs), len(dofs))))
     G = _loop_tf(cfg)
-    # (m s² − k_d) den_G + K_i num_G = 0
-    char = np.polyadd(np.polymul([m, 0.0, -kd], G.den), ki * np.asarray(G.num))
-    roots = np.roots(char)
+    ki = system.bearings[0].actuator.current_stiffness
+
+    # python-control realizes the controller section by section (a canonical form of the
+    # whole 9th-order polynomial, coefficients over 40 decades, would be meaningless)
+    def split(roots):
+        cplx = [r for r in roots if r.imag > 1e-9 * abs(r)]
+        real = [r.real for r in roots if abs(r.imag) <= 1e-9 * abs(r)]
+        return cplx, real
+
+    pc, pr = split(np.roots(G.den))
+    zc, zr = split(np.roots(G.num))
+    secs = []  # (num, den) polynomials of low-order sections
+    for p in pc:
+        den = np.real(np.poly([p, np.conj(p)]))
+        if zc:
+            z = zc.pop()
+            num = np.real(np.poly([z, np.conj(z)]))
+        else:
+            num = np.poly([zr.pop() for _ in range(min(2, len(zr)))]) if zr else [1.0]
+        secs.append((num, den))
+    while zc:
+        z = zc.pop()
+        secs.append((np.real(np.poly([z, np.conj(z)])), np.poly([pr.pop(), pr.pop()])))
+    for p in pr:
+        secs.append((np.poly([zr.pop()]) if zr else [1.0], [1.0, -p]))
+    zs = zr
+    ctrl = control.tf([G.num[0] / G.den[0] * ki], [1.0])
+    for num, den in secs:
+        ctrl = control.series(ctrl, control.ss(control.tf(num, den)))
+    assert not zs
+    return plant, ctrl
+
+
+def test_closed_loop_poles_against_python_control_and_hand_polynomial():
+    cfg = short_rotor_one_amb()
+    system = ambopt.build_system(cfg)
     cl = build_closed_loop(system)
     eig = np.linalg.eigvals(cl.A(0.0))
-    for r in roots:
-        d = np.min(np.abs(eig - r))
-        # np.roots of this degree-10 polynomial (coefficients over ~40 decades, a triple
-        # pole at 1e5 rad/s) is itself good to about 1e-6; measured worst 1.3e-6
-        assert d <= 1e-5 * abs(r), (r, d)
+    plant, ctrl = _python_control_loop(system, cfg, both_axes=True)
+    ref = control.poles(control.feedback(plant, control.append(ctrl, ctrl)))
+    ref = ref[np.abs(ref) > 1.0]  # drop the free axial/torsion/tilt zeros
+    assert ref.size == np.count_nonzero(np.abs(eig) > 1.0)
+    for r in ref:
+        # lateral poles come twice (y and z); a computed double eigenvalue splits by
+        # ~sqrt(eps) but the mean of the pair is accurate.  Axial and torsional ones once.
+        # The worst seen, 1.5e-6, is a near-critically damped pair (−330 ± 32j): four
+        # clustered eigenvalues (y and z), ill-conditioned in both computations.
+        near = eig[np.argsort(np.abs(eig - r))[:2]]
+        d = min(abs(near[0] - r), abs(near.mean() - r))
+        assert d <= 1e-5 * abs(r), (r, near)
+    # hand-derived: rigid mass on the bearing, (m s² − k_d) den_G + K_i num_G = 0.  The
+    # shaft's flexibility (first bending 26 kHz) moves a pole at ω by about (ω/ω_b)², so
+    # the rigid-body poles (|λ| < 2000 rad/s) are compared, to 1e-4
+    act = system.bearings[0].actuator
+    m, kd, ki = system.rotor.mass, -act.position_stiffness, act.current_stiffness
+    G = _loop_tf(cfg)
+    char = np.polyadd(np.polymul([m, 0.0, -kd], G.den), ki * np.asarray(G.num))
+    roots = np.roots(char)
     assert np.all(roots.real < 0)  # the loop is stable
+    low = roots[np.abs(roots) < 2000.0]
+    assert low.size >= 2
+    for r in low:
+        assert np.min(np.abs(eig - r)) <= 1e-4 * abs(r), r
 
 
 def test_sensitivity_and_open_loop_against_python_control():
-    cfg = rigid_rotor_one_amb()
+    cfg = short_rotor_one_amb()
     system = ambopt.build_system(cfg)
-    act = system.bearings[0].actuator
-    m = system.rotor.mass
-    kd, ki = -act.position_stiffness, act.current_stiffness
-    G = _loop_tf(cfg)
-    plant = control.tf([ki], [m, 0.0, -kd])
-    Lc = plant * control.tf(list(G.num), list(G.den))
-    S = control.feedback(1, Lc)
+    plant, ctrl = _python_control_loop(system, cfg)
+    L = control.series(ctrl, plant)
+    S = control.feedback(control.ss([], [], [], 1.0), L)
     cl = build_closed_loop(system)
     res = sensitivity(cl, 0.0, 1.0, 3000.0, 300)
     w = 2 * np.pi * res.axes[0].frequencies_hz
-    ref = S(1j * w)
+    ref = np.squeeze(S(1j * w))
     for ax in res.axes:  # y and z alike
-        np.testing.assert_allclose(ax.values, ref, rtol=1e-6)
-        np.testing.assert_allclose(ax.open_loop, Lc(1j * w), rtol=1e-5)
-    peak_ref = float(np.max(np.abs(S(1j * np.geomspace(2 * np.pi, 2 * np.pi * 3000, 20000)))))
-    assert res.peak == pytest.approx(peak_ref, rel=1e-4)
+        np.testing.assert_allclose(ax.values, ref, rtol=1e-7)
+        np.testing.assert_allclose(ax.open_loop, np.squeeze(L(1j * w)), rtol=1e-6)
+    fine = np.geomspace(2 * np.pi, 2 * np.pi * 3000, 20000)
+    peak_ref = float(np.max(np.abs(np.squeeze(S(1j * fine)))))
+    assert res.peak == pytest.approx(peak_ref, rel=1e-5)
     assert res.axes[0].zone == iso14839_3_zone(res.peak)
 
 
