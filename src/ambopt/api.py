@@ -19,6 +19,7 @@ from .analysis.sensitivity import sensitivity
 from .config.loader import load_config
 from .config.schema import SystemConfig
 from .results import AnalysisResults, bearings_list, geometry_dict, rotor_summary
+from .system.closed_loop import build_closed_loop
 from .system.model import build_system
 
 __all__ = ["analyze"]
@@ -52,6 +53,7 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
             a.n_sensitivity_frequencies,
         )
         eig = np.linalg.eigvals(cl.A(cfg.operating.speed_rpm * np.pi / 30))
+    cases = _support_cases(cfg, system) if cfg.support_cases else None
     return AnalysisResults(
         name=cfg.name,
         rotor=rotor_summary(system),
@@ -63,4 +65,41 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
         unbalance=unb,
         sensitivity=sens,
         closed_loop_eigenvalues=eig,
+        support_cases=cases,
     )
+
+
+def _support_cases(cfg: SystemConfig, system) -> dict:
+    """Stability and unbalance response of every alternative support, side by side."""
+    out = {}
+    for name, sup in cfg.support_cases.items():
+        case_cfg = cfg.model_copy(update={"support": sup})
+        case_sys = build_system(case_cfg)
+        cl = build_closed_loop(case_sys)
+        modal = modal_analysis(case_sys, closed_loop=cl)
+        entry = {
+            "type": sup.type,
+            "n_support_states": cl.n_support,
+            "stable": modal.stable,
+            "max_real_part_per_s": modal.max_real_part_per_s,
+            "max_amplification_factor": modal.max_amplification_factor,
+        }
+        if cfg.unbalances:
+            unb = unbalance_response(case_sys, nodes=cfg.analysis.response_nodes, closed_loop=cl)
+            d = unb.to_dict()
+            entry.update(
+                {
+                    k: d[k]
+                    for k in (
+                        "critical_speeds_rpm",
+                        "amplification_factors",
+                        "peak_amplitude_m",
+                        "nodes",
+                        "speeds_rpm",
+                        "amplitude_m",
+                    )
+                }
+            )
+        out[name] = entry
+    del system
+    return out

@@ -145,6 +145,7 @@ class AnalysisResults:
     unbalance: UnbalanceResponse | None = None
     sensitivity: SensitivityResult | None = None
     closed_loop_eigenvalues: np.ndarray | None = None
+    support_cases: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict of the results.json contract (plus geometry and shapes)."""
@@ -163,6 +164,8 @@ class AnalysisResults:
             d["unbalance_response"] = self.unbalance.to_dict()
         if self.sensitivity is not None:
             d["sensitivity"] = self.sensitivity.to_dict()
+        if self.support_cases is not None:
+            d["support_cases"] = self.support_cases
         if self.closed_loop_eigenvalues is not None:
             ev = self.closed_loop_eigenvalues
             d["modal"]["closed_loop"] = True

@@ -552,10 +552,49 @@ class Sensor(_Strict):
     bearing: str
 
 
-class SupportConfig(_Strict):
-    """Bearing support (foundation).  Rigid for now; the closed-loop issue adds flexible."""
+class TransferFunctionConfig(_Strict):
+    """A rational transfer function: coefficients in descending powers of s."""
 
-    type: Literal["rigid"] = "rigid"
+    num: list[FiniteFloat] = Field(min_length=1)
+    den: list[FiniteFloat] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _proper(self) -> TransferFunctionConfig:
+        n = len(self.num) - next((i for i, c in enumerate(self.num) if c != 0), len(self.num))
+        d = len(self.den) - next((i for i, c in enumerate(self.den) if c != 0), len(self.den))
+        if d == 0:
+            raise ValueError("den must not be zero")
+        if n > d:
+            raise ValueError("the transfer function must be proper: degree(num) <= degree(den)")
+        return self
+
+
+class ComplianceEntry(TransferFunctionConfig):
+    """One entry G_ij (m/N) of the support compliance matrix: displacement of channel
+    ``row`` per force on channel ``col``; channels are named 'BEARING.y' / 'BEARING.z'."""
+
+    row: str
+    col: str
+
+
+class SupportConfig(_Strict):
+    """Bearing support.  ``rigid`` (default) or ``flexible``: a MIMO dynamic compliance
+    (reference § 5) between the AMB stators and ground, given as a ``diagonal``
+    transfer function for every controlled channel and/or explicit ``entries``
+    (cross-coupled terms allowed).  Input: the force on the stator; output: its
+    displacement.  It must be stable (every support is)."""
+
+    type: Literal["rigid", "flexible"] = "rigid"
+    diagonal: TransferFunctionConfig | None = None
+    entries: list[ComplianceEntry] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _given(self) -> SupportConfig:
+        if self.type == "flexible" and self.diagonal is None and not self.entries:
+            raise ValueError("a flexible support needs a diagonal transfer function or entries")
+        if self.type == "rigid" and (self.diagonal is not None or self.entries):
+            raise ValueError("a rigid support takes no compliance; set type = 'flexible'")
+        return self
 
 
 class OperatingConfig(_Strict):
@@ -610,6 +649,10 @@ class SystemConfig(_Strict):
     sensors: list[Sensor] = Field(default_factory=list)
     unbalances: list[Unbalance] = Field(default_factory=list)
     support: SupportConfig = SupportConfig()
+    support_cases: dict[str, SupportConfig] = Field(
+        default_factory=dict,
+        description="alternative supports analysed side by side (stability, unbalance response)",
+    )
     operating: OperatingConfig = OperatingConfig()
     analysis: AnalysisConfig = AnalysisConfig()
 
@@ -645,6 +688,24 @@ class SystemConfig(_Strict):
             for i, item in enumerate(items):
                 if item.node > n:
                     problems.append(f"{group}.{i}.node: {item.node} is out of range 1..{n}")
+        labels = {
+            f"{b.name}.{ax}"
+            for b in self.bearings
+            if isinstance(getattr(b, "control", None), ControlLoop)
+            for ax in "yz"
+        }
+        supports = [("support", self.support)]
+        supports += [(f"support_cases.{k}", v) for k, v in self.support_cases.items()]
+        for where, sup in supports:
+            for i, e in enumerate(sup.entries):
+                for key in ("row", "col"):
+                    if getattr(e, key) not in labels:
+                        problems.append(
+                            f"{where}.entries.{i}.{key}: {getattr(e, key)!r} is no controlled "
+                            f"channel (defined: {sorted(labels)})"
+                        )
+        if self.support.type == "flexible" and not labels:
+            problems.append("support: a flexible support needs AMBs with a loop control")
         mnames = set(self.magnetic_materials)
         for i, b in enumerate(self.bearings):
             for key in ("stator_material", "rotor_material"):

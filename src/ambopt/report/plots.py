@@ -23,6 +23,7 @@ __all__ = [
     "rotor_profile_figure",
     "save_figure",
     "sensitivity_figure",
+    "support_cases_figure",
     "unbalance_figure",
 ]
 
@@ -422,4 +423,30 @@ def sensitivity_figure(sens: dict[str, Any]) -> Figure:
     ax.set_title(f"ISO 14839-3 sensitivity at {sens['speed_rpm']:.0f} rpm", fontsize=10)
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=7, loc="lower right")
+    return fig
+
+
+def support_cases_figure(cases: dict[str, Any]) -> Figure:
+    """Unbalance response at the first response node for each support case."""
+    fig = Figure(figsize=(9, 4.8))
+    ax = fig.add_subplot()
+    for name, c in cases.items():
+        if "amplitude_m" not in c:
+            continue
+        amp = np.asarray(c["amplitude_m"])[0] * 1e6
+        tag = "" if c["stable"] else " (UNSTABLE: response not reachable)"
+        ax.semilogy(
+            c["speeds_rpm"],
+            amp,
+            ls="-" if c["stable"] else ":",
+            label=f"{name}: first critical {c['critical_speeds_rpm'][0]:.0f} rpm{tag}"
+            if c.get("critical_speeds_rpm")
+            else f"{name}{tag}",
+        )
+        node = c["nodes"][0]
+    ax.set_xlabel("spin speed (rpm)")
+    ax.set_ylabel(f"amplitude at node {node} (µm)" if cases else "amplitude (µm)")
+    ax.set_title("Unbalance response with each support", fontsize=10)
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=7)
     return fig

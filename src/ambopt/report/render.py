@@ -56,6 +56,9 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
     if "unbalance_response" in results:
         fig = plots.unbalance_figure(results["unbalance_response"])
         files.append(plots.save_figure(fig, out / "unbalance_response.png"))
+    if results.get("support_cases"):
+        fig = plots.support_cases_figure(results["support_cases"])
+        files.append(plots.save_figure(fig, out / "support_cases.png"))
     if "sensitivity" in results:
         fig = plots.sensitivity_figure(results["sensitivity"])
         files.append(plots.save_figure(fig, out / "sensitivity.png"))
@@ -191,6 +194,35 @@ def _html(res: dict[str, Any], images: list[str]) -> str:
                     "AF (half power)",
                     "separation margin (%)",
                     "API 617 required (%)",
+                ],
+            )
+        )
+    cases = res.get("support_cases")
+    if cases:
+        parts.append("<h2>Support cases</h2>")
+        rows = [
+            [
+                k,
+                c["type"],
+                c["n_support_states"],
+                "yes" if c["stable"] else "NO",
+                c["max_real_part_per_s"],
+                (c.get("critical_speeds_rpm") or [None])[0],
+                c.get("peak_amplitude_m"),
+            ]
+            for k, c in cases.items()
+        ]
+        parts.append(
+            _table(
+                rows,
+                [
+                    "case",
+                    "support",
+                    "states",
+                    "stable",
+                    "max Re λ (1/s)",
+                    "first critical (rpm)",
+                    "peak amplitude (m)",
                 ],
             )
         )

@@ -29,6 +29,7 @@ from ..config.schema import ControlLoop, SystemConfig
 from ..electronics import blocks as bl
 from ..electronics.tf import StateSpace, TransferFunction, realize
 from .model import System
+from .support import support_realization
 
 __all__ = ["Channel", "ClosedLoop", "build_closed_loop", "channel_chain", "has_loops"]
 
@@ -211,7 +212,7 @@ def build_closed_loop(
     support
         (A_g, B_g, C_g) of a flexible support realization whose inputs are the forces
         on the stator and outputs its displacements, both ordered like the channels;
-        None for a rigid support.
+        None: the config's support (rigid unless ``support.type = "flexible"``).
     """
     cfg: SystemConfig = system.config
     channels: list[Channel] = []
@@ -241,6 +242,8 @@ def build_closed_loop(
             )
     n = system.n_dof
     m = len(channels)
+    if support is None:
+        support = support_realization(cfg.support, [c.label for c in channels])
     ch = _chain(channels) if m else _Chain(np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)), {})
     ne = ch.A.shape[0]
     Ag, Bg, Cg = (
