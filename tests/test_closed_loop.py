@@ -299,3 +299,36 @@ def test_examples_closed_loop_sections():
     s = res["sensitivity"]
     assert len(s["axes"]) == 4 and s["zone"] in "ABCD" and s["peak"] >= 1.0
     assert s["peak_db"] == pytest.approx(20 * np.log10(s["peak"]))
+
+
+def test_runout_response_is_complementary_sensitivity():
+    """Sensed displacement u + r: the rotor moves by −T(iω) r with T = L/(1 + L)."""
+    from ambopt.analysis.runout import effective_stiffness_damping, runout_response
+
+    cfg = ambopt.apply_overrides(
+        short_rotor_one_amb(),
+        {
+            "runouts": [{"channel": "amb.y", "harmonics": [[1, 1e-5, 30.0], [3, 2e-6, -70.0]]}],
+        },
+    )
+    system = ambopt.build_system(cfg)
+    plant, ctrl = _python_control_loop(system, cfg)
+    L = control.series(ctrl, plant)
+    T = control.feedback(L, control.ss([], [], [], 1.0))
+    cl = build_closed_loop(system)
+    rpm = 3000.0
+    res = runout_response(cl, cfg.runouts, rpm)
+    om = rpm * np.pi / 30
+    for o, (k, a, ph) in enumerate(((1, 1e-5, 30.0), (3, 2e-6, -70.0))):
+        r = a * np.exp(1j * np.radians(ph))
+        expect = -np.squeeze(T(1j * k * om)) * r
+        assert res.displacement[o, 0] == pytest.approx(expect, rel=1e-7)
+        assert abs(res.displacement[o, 1]) < 1e-6 * abs(expect)  # z has no runout
+        # force on the rotor = m (ikΩ)² u at the rigid-body limit
+        m = system.rotor.mass
+        assert res.force[o, 0] == pytest.approx(-m * (k * om) ** 2 * expect, rel=1e-3)
+    eff = effective_stiffness_damping(cl, np.array([1e-3]))
+    act = system.bearings[0].actuator
+    k_eff = eff["channels"][0]["stiffness_N_per_m"][0]
+    G0 = _loop_tf(cfg).dc_gain
+    assert k_eff == pytest.approx(act.position_stiffness + act.current_stiffness * G0, rel=1e-9)

@@ -15,6 +15,7 @@ import numpy as np
 from .analysis.campbell import campbell
 from .analysis.harmonic import unbalance_response
 from .analysis.modal import closed_loop_of, modal_analysis
+from .analysis.runout import effective_stiffness_damping, runout_response
 from .analysis.sensitivity import sensitivity
 from .config.loader import load_config
 from .config.schema import SystemConfig
@@ -43,6 +44,8 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
         unb = unbalance_response(system, nodes=cfg.analysis.response_nodes, closed_loop=cl)
     sens = None
     eig = None
+    effective = None
+    runout = None
     if cl is not None:
         a = cfg.analysis
         sens = sensitivity(
@@ -53,6 +56,11 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
             a.n_sensitivity_frequencies,
         )
         eig = np.linalg.eigvals(cl.A(cfg.operating.speed_rpm * np.pi / 30))
+        effective = effective_stiffness_damping(
+            cl, np.geomspace(1.0, a.sensitivity_max_frequency_hz, 200)
+        )
+        if cfg.runouts and cfg.operating.speed_rpm > 0:
+            runout = runout_response(cl, cfg.runouts, cfg.operating.speed_rpm)
     cases = _support_cases(cfg, system) if cfg.support_cases else None
     return AnalysisResults(
         name=cfg.name,
@@ -66,6 +74,8 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
         sensitivity=sens,
         closed_loop_eigenvalues=eig,
         support_cases=cases,
+        effective=effective,
+        runout=runout,
     )
 
 

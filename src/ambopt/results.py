@@ -16,6 +16,7 @@ from .analysis.actuator import actuator_report
 from .analysis.campbell import CampbellResult
 from .analysis.harmonic import UnbalanceResponse
 from .analysis.modal import ModalResult
+from .analysis.runout import RunoutResponse
 from .analysis.sensitivity import SensitivityResult
 from .system.model import System
 
@@ -146,6 +147,8 @@ class AnalysisResults:
     sensitivity: SensitivityResult | None = None
     closed_loop_eigenvalues: np.ndarray | None = None
     support_cases: dict[str, Any] | None = None
+    effective: dict[str, Any] | None = None
+    runout: RunoutResponse | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict of the results.json contract (plus geometry and shapes)."""
@@ -164,6 +167,10 @@ class AnalysisResults:
             d["unbalance_response"] = self.unbalance.to_dict()
         if self.sensitivity is not None:
             d["sensitivity"] = self.sensitivity.to_dict()
+        if self.effective is not None:
+            d["effective_bearing_coefficients"] = self.effective
+        if self.runout is not None:
+            d["runout"] = self.runout.to_dict()
         if self.support_cases is not None:
             d["support_cases"] = self.support_cases
         if self.closed_loop_eigenvalues is not None:

@@ -38,6 +38,7 @@ __all__ = [
     "OperatingConfig",
     "PointMass",
     "RotorConfig",
+    "Runout",
     "Sensor",
     "ShaftSection",
     "SupportConfig",
@@ -621,6 +622,16 @@ class Unbalance(_Strict):
     phase_deg: FiniteFloat = 0.0
 
 
+class Runout(_Strict):
+    """Sensor runout of one channel ('BEARING.y' or 'BEARING.z') as harmonics of the spin
+    frequency: ``harmonics = [[order, amplitude_m, phase_deg], ...]`` (reference Table 2)."""
+
+    channel: str
+    harmonics: list[tuple[Annotated[int, Field(ge=1, le=50)], NonNegFloat, FiniteFloat]] = Field(
+        min_length=1
+    )
+
+
 class AnalysisConfig(_Strict):
     """What `analyze` computes and reports."""
 
@@ -648,6 +659,7 @@ class SystemConfig(_Strict):
     bearings: list[Bearing] = Field(default_factory=list)
     sensors: list[Sensor] = Field(default_factory=list)
     unbalances: list[Unbalance] = Field(default_factory=list)
+    runouts: list[Runout] = Field(default_factory=list)
     support: SupportConfig = SupportConfig()
     support_cases: dict[str, SupportConfig] = Field(
         default_factory=dict,
@@ -694,6 +706,12 @@ class SystemConfig(_Strict):
             if isinstance(getattr(b, "control", None), ControlLoop)
             for ax in "yz"
         }
+        for i, r in enumerate(self.runouts):
+            if r.channel not in labels:
+                problems.append(
+                    f"runouts.{i}.channel: {r.channel!r} is no controlled channel "
+                    f"(defined: {sorted(labels)})"
+                )
         supports = [("support", self.support)]
         supports += [(f"support_cases.{k}", v) for k, v in self.support_cases.items()]
         for where, sup in supports:

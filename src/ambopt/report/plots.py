@@ -17,10 +17,12 @@ from matplotlib.patches import Polygon, Rectangle
 __all__ = [
     "actuator_figure",
     "campbell_figure",
+    "effective_coefficients_figure",
     "eigenvalue_map_figure",
     "mode_shapes_figure",
     "orbit_semi_major",
     "rotor_profile_figure",
+    "runout_figure",
     "save_figure",
     "sensitivity_figure",
     "support_cases_figure",
@@ -449,4 +451,67 @@ def support_cases_figure(cases: dict[str, Any]) -> Figure:
     ax.set_title("Unbalance response with each support", fontsize=10)
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=7)
+    return fig
+
+
+def runout_figure(run: dict[str, Any]) -> Figure:
+    """Runout response: force, current and voltage amplitude per harmonic and channel,
+    and the rotor orbit at each bearing over one revolution."""
+    orders = np.asarray(run["orders"])
+    labels = run["channels"]
+    panels = [("force_amplitude_N", "force (N)"), ("current_amplitude_A", "current (A)")]
+    if run.get("voltage_amplitude_V"):
+        panels.append(("voltage_amplitude_V", "coil voltage (V)"))
+    fig = Figure(figsize=(12, 3.8))
+    k = len(panels) + 1
+    width = 0.8 / max(len(labels), 1)
+    for p, (key, ylabel) in enumerate(panels):
+        ax = fig.add_subplot(1, k, p + 1)
+        data = np.asarray(run[key])
+        for j, lab in enumerate(labels):
+            ax.bar(orders + (j - (len(labels) - 1) / 2) * width, data[j], width, label=lab)
+        ax.set_xticks(orders, [f"{o}X" for o in orders])
+        ax.set_ylabel(ylabel)
+        ax.grid(True, axis="y", lw=0.3)
+        if p == 0:
+            ax.legend(fontsize=6)
+    ax = fig.add_subplot(1, k, k)
+    d = np.asarray(run["displacement_m"]) * 1e6
+    for b in range(0, len(labels), 2):
+        ax.plot(d[b], d[b + 1], label=labels[b].split(".")[0])
+    ax.set_aspect("equal", "datalim")
+    ax.set_xlabel("y (µm)")
+    ax.set_ylabel("z (µm)")
+    ax.set_title("orbit at the bearings", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(True, lw=0.3)
+    fig.suptitle(f"Sensor runout response at {run['speed_rpm']:.0f} rpm", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def effective_coefficients_figure(eff: dict[str, Any]) -> Figure:
+    """Effective stiffness and damping of each bearing channel against frequency (eq. 99)."""
+    f = np.asarray(eff["frequencies_hz"])
+    fig = Figure(figsize=(9, 5.5))
+    a1 = fig.add_subplot(2, 1, 1)
+    a2 = fig.add_subplot(2, 1, 2, sharex=a1)
+    seen = set()
+    for c in eff["channels"]:
+        key = tuple(np.round(c["stiffness_N_per_m"][:3], 3))
+        if key in seen:
+            continue  # identical channels: one curve
+        seen.add(key)
+        a1.semilogx(f, np.asarray(c["stiffness_N_per_m"]) / 1e6, label=c["channel"])
+        a2.semilogx(f, np.asarray(c["damping_N_s_per_m"]) / 1e3, label=c["channel"])
+    a1.axhline(0, color="k", lw=0.5)
+    a2.axhline(0, color="k", lw=0.5)
+    a1.set_ylabel("stiffness (MN/m)")
+    a2.set_ylabel("damping (kN·s/m)")
+    a2.set_xlabel("frequency (Hz)")
+    a1.set_title("Effective bearing coefficients k_pos + K_i·G(iω) = k + iωc", fontsize=10)
+    for a in (a1, a2):
+        a.grid(True, which="both", lw=0.3)
+        a.legend(fontsize=7)
+    fig.tight_layout()
     return fig

@@ -56,6 +56,12 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
     if "unbalance_response" in results:
         fig = plots.unbalance_figure(results["unbalance_response"])
         files.append(plots.save_figure(fig, out / "unbalance_response.png"))
+    if results.get("runout"):
+        fig = plots.runout_figure(results["runout"])
+        files.append(plots.save_figure(fig, out / "runout.png"))
+    if results.get("effective_bearing_coefficients"):
+        fig = plots.effective_coefficients_figure(results["effective_bearing_coefficients"])
+        files.append(plots.save_figure(fig, out / "effective_coefficients.png"))
     if results.get("support_cases"):
         fig = plots.support_cases_figure(results["support_cases"])
         files.append(plots.save_figure(fig, out / "support_cases.png"))
