@@ -77,6 +77,8 @@ def runout_response(
     for o, k in enumerate(orders):
         r = np.zeros(m, dtype=complex)
         for ro in runouts:
+            if ro.channel not in labels:  # an AMB axis without a control loop: no sensor
+                continue
             for order, a, ph in ro.harmonics:
                 if order == k:
                     r[labels.index(ro.channel)] += a * np.exp(1j * np.radians(ph))

@@ -706,11 +706,12 @@ class SystemConfig(_Strict):
             if isinstance(getattr(b, "control", None), ControlLoop)
             for ax in "yz"
         }
+        amb_labels = {f"{b.name}.{ax}" for b in self.bearings if b.type != "linear" for ax in "yz"}
         for i, r in enumerate(self.runouts):
-            if r.channel not in labels:
+            if r.channel not in amb_labels:
                 problems.append(
-                    f"runouts.{i}.channel: {r.channel!r} is no controlled channel "
-                    f"(defined: {sorted(labels)})"
+                    f"runouts.{i}.channel: {r.channel!r} is no AMB axis "
+                    f"(defined: {sorted(amb_labels)})"
                 )
         supports = [("support", self.support)]
         supports += [(f"support_cases.{k}", v) for k, v in self.support_cases.items()]
