@@ -174,8 +174,10 @@ def _python_control_loop(system, cfg, both_axes=False):
     G = _loop_tf(cfg)
     ki = system.bearings[0].actuator.current_stiffness
 
-    # python-control realizes the controller section by section (a canonical form of the
-    # whole 9th-order polynomial, coefficients over 40 decades, would be meaningless)
+    # python-control realizes the controller section by section: its realization of the
+    # whole polynomial (coefficients over 40 decades) reproduces G alone but, once
+    # interconnected with the rotor, gives S(1 Hz) = 1.02 instead of −10.35; well-scaled
+    # sections do not have that problem
     def split(roots):
         cplx = [r for r in roots if r.imag > 1e-9 * abs(r)]
         real = [r.real for r in roots if abs(r.imag) <= 1e-9 * abs(r)]
@@ -217,11 +219,9 @@ def test_closed_loop_poles_against_python_control_and_hand_polynomial():
     for r in ref:
         # lateral poles come twice (y and z); a computed double eigenvalue splits by
         # ~sqrt(eps) but the mean of the pair is accurate.  Axial and torsional ones once.
-        # The worst seen, 1.5e-6, is a near-critically damped pair (−330 ± 32j): four
-        # clustered eigenvalues (y and z), ill-conditioned in both computations.
         near = eig[np.argsort(np.abs(eig - r))[:2]]
         d = min(abs(near[0] - r), abs(near.mean() - r))
-        assert d <= 1e-5 * abs(r), (r, near)
+        assert d <= 1e-7 * abs(r), (r, near)  # worst seen 1.0e-8
     # hand-derived: rigid mass on the bearing, (m s² − k_d) den_G + K_i num_G = 0.  The
     # shaft's flexibility (first bending 26 kHz) moves a pole at ω by about (ω/ω_b)², so
     # the rigid-body poles (|λ| < 2000 rad/s) are compared, to 1e-4
