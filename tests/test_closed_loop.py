@@ -332,3 +332,19 @@ def test_runout_response_is_complementary_sensitivity():
     k_eff = eff["channels"][0]["stiffness_N_per_m"][0]
     G0 = _loop_tf(cfg).dc_gain
     assert k_eff == pytest.approx(act.position_stiffness + act.current_stiffness * G0, rel=1e-9)
+
+
+def test_per_axis_control():
+    """A z chain with a different gain changes only the z channel."""
+    cfg = short_rotor_one_amb()
+    z = dict(LOOP, proportional=0.2)
+    cfg2 = ambopt.apply_overrides(cfg, {"bearings.0.control_z": z})
+    cl = build_closed_loop(ambopt.build_system(cfg2))
+    ry = sensitivity(cl, 0.0, 1.0, 3000.0, 100)
+    base = sensitivity(build_closed_loop(ambopt.build_system(cfg)), 0.0, 1.0, 3000.0, 100)
+    np.testing.assert_allclose(ry.axes[0].values, base.axes[0].values, rtol=1e-9)
+    assert np.max(np.abs(ry.axes[1].values / base.axes[1].values - 1)) > 1e-2
+    with pytest.raises(ambopt.ConfigError, match="same model"):
+        ambopt.apply_overrides(
+            cfg, {"bearings.0.control_z": {"model": "ideal_pd", "proportional_A_per_m": 1.0}}
+        )

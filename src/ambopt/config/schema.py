@@ -424,6 +424,26 @@ class _AMBBase(_Strict):
     coil_resistance_ohm: PositiveFloat | None = None
     coil_inductance_H: PositiveFloat | None = None
     control: IdealPD | ControlLoop | None = Field(default=None, discriminator="model")
+    control_z: IdealPD | ControlLoop | None = Field(
+        default=None,
+        discriminator="model",
+        description="a different control for the z axis (default: `control` for both)",
+    )
+
+    @model_validator(mode="after")
+    def _axis_controls(self) -> _AMBBase:
+        if self.control_z is not None:
+            if self.control is None:
+                raise ValueError("control_z needs a control (for the y axis) too")
+            if self.control_z.model != self.control.model:
+                raise ValueError(
+                    f"control_z must be of the same model as control ({self.control.model!r})"
+                )
+        return self
+
+    def axis_control(self, axis: int) -> IdealPD | ControlLoop | None:
+        """The control of axis 0 (y) or 1 (z)."""
+        return self.control_z if axis == 1 and self.control_z is not None else self.control
 
 
 class HeteropolarGeometryConfig(_Strict):

@@ -220,9 +220,9 @@ def build_closed_loop(
         ctl = getattr(bc, "control", None)
         if not isinstance(ctl, ControlLoop) or bm.actuator is None:
             continue
-        sen, con, amp, act = channel_chain(ctl)
         sensor_node = next((s.node - 1 for s in cfg.sensors if s.bearing == bc.name), bm.node)
         for axis in (0, 1):
+            sen, con, amp, act = channel_chain(bc.axis_control(axis))
             channels.append(
                 Channel(
                     bearing=bc.name,

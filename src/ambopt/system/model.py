@@ -76,11 +76,22 @@ def _amb_model(b, config: SystemConfig) -> BearingModel:
     act = build_actuator(b, config)
     kpos = act.position_stiffness
     ki = act.current_stiffness
-    ideal = isinstance(b.control, IdealPD)
-    P = b.control.proportional_A_per_m if ideal else 0.0
-    D = b.control.derivative_A_s_per_m if ideal else 0.0
-    eye = np.eye(2)
-    return BearingModel(b.name, b.node - 1, b.type, (kpos + ki * P) * eye, ki * D * eye, act, P, D)
+    P = np.zeros(2)
+    D = np.zeros(2)
+    for axis in (0, 1):
+        c = b.axis_control(axis)
+        if isinstance(c, IdealPD):
+            P[axis], D[axis] = c.proportional_A_per_m, c.derivative_A_s_per_m
+    return BearingModel(
+        b.name,
+        b.node - 1,
+        b.type,
+        np.diag(kpos + ki * P),
+        np.diag(ki * D),
+        act,
+        float(P[0]),
+        float(D[0]),
+    )
 
 
 def build_system(config: SystemConfig) -> System:
