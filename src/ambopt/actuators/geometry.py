@@ -86,8 +86,44 @@ def _wire_area(d: float) -> float:
     return math.pi * d * d / 4
 
 
+class _PoleCoil:
+    """Coil geometry shared by both stators: a rectangular coil of thickness t_c wound
+    around a pole of width w_p and axial length l_p, radially from the pole tip."""
+
+    pole_tip_radius: float
+    coil_thickness: float
+    coil_space_radius: float
+    pole_width: float
+    pole_length: float
+    wire_diameter: float
+    packing_factor: float
+
+    def coil_turns(self, turns: float) -> float:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def coil_area(self, turns: float) -> float:
+        """Cross-section of one pole coil, N_c π d_w²/4 / η, m²."""
+        return self.coil_turns(turns) * _wire_area(self.wire_diameter) / self.packing_factor
+
+    def coil_length(self, turns: float) -> float:
+        """Radial length of a pole coil, l_c = A_c / t_c, m (inf if t_c ≤ 0)."""
+        tc = self.coil_thickness
+        return self.coil_area(turns) / tc if tc > 0 else math.inf
+
+    @property
+    def coil_length_max(self) -> float:
+        """Radial room for the coil, sqrt(r_c² − (t_c + w_p/2)²) − r_p (eqs. 145, 163), m."""
+        a = self.coil_space_radius**2 - (self.coil_thickness + self.pole_width / 2) ** 2
+        return math.sqrt(a) - self.pole_tip_radius if a > 0 else -math.inf
+
+    @property
+    def turn_length(self) -> float:
+        """Mean length of a turn, 2 (l_p + w_p + 2 t_c) (eq. 137), m."""
+        return 2 * (self.pole_length + self.pole_width + 2 * max(self.coil_thickness, 0.0))
+
+
 @dataclass(frozen=True)
-class HeteropolarGeometry:
+class HeteropolarGeometry(_PoleCoil):
     """Design-level geometry of an n-pole heteropolar stator (SI)."""
 
     rotor_radius: float
@@ -119,25 +155,9 @@ class HeteropolarGeometry:
         """t_c = r_p tan(π/n_p) − w_p/2 (eq. 160), m."""
         return self.pole_tip_radius * math.tan(math.pi / self.n_poles) - self.pole_width / 2
 
-    def coil_area(self, turns_per_loop: float) -> float:
-        """Cross-section of one pole coil (N/2 turns), m²."""
-        return 0.5 * turns_per_loop * _wire_area(self.wire_diameter) / self.packing_factor
-
-    def coil_length(self, turns_per_loop: float) -> float:
-        """Radial length of a pole coil, l_c = A_c / t_c, m (inf if t_c ≤ 0)."""
-        tc = self.coil_thickness
-        return self.coil_area(turns_per_loop) / tc if tc > 0 else math.inf
-
-    @property
-    def coil_length_max(self) -> float:
-        """Radial room for the coil, sqrt(r_c² − (t_c + w_p/2)²) − r_p (eq. 163), m."""
-        a = self.coil_space_radius**2 - (self.coil_thickness + self.pole_width / 2) ** 2
-        return math.sqrt(a) - self.pole_tip_radius if a > 0 else -math.inf
-
-    @property
-    def turn_length(self) -> float:
-        """Mean length of a turn, 2 (l_p + w_p + 2 t_c), m."""
-        return 2 * (self.pole_length + self.pole_width + 2 * max(self.coil_thickness, 0.0))
+    def coil_turns(self, turns_per_loop: float) -> float:
+        """Turns of one pole coil: a loop's N turns split over its two poles."""
+        return 0.5 * turns_per_loop
 
     @property
     def stator_area(self) -> float:
@@ -235,7 +255,7 @@ class HeteropolarGeometry:
 
 
 @dataclass(frozen=True)
-class HomopolarGeometry:
+class HomopolarGeometry(_PoleCoil):
     """Design-level geometry of the 4-pole, two-plane, PM-biased homopolar AMB (SI)."""
 
     rotor_radius: float
@@ -281,25 +301,9 @@ class HomopolarGeometry:
         """t_c = r_p tan(π/n_p) − w_p/2 (eqs. 1, 147), m."""
         return self.pole_tip_radius * math.tan(math.pi / self.n_poles) - self.pole_width / 2
 
-    def coil_area(self, turns: float) -> float:
-        """Cross-section of one pole coil of N turns, m²."""
-        return turns * _wire_area(self.wire_diameter) / self.packing_factor
-
-    def coil_length(self, turns: float) -> float:
-        """Radial length of a coil, l_c = A_c / t_c, m (inf if t_c ≤ 0)."""
-        tc = self.coil_thickness
-        return self.coil_area(turns) / tc if tc > 0 else math.inf
-
-    @property
-    def coil_length_max(self) -> float:
-        """sqrt(r_c² − (t_c + w_p/2)²) − r_p (eq. 145), m."""
-        a = self.coil_space_radius**2 - (self.coil_thickness + self.pole_width / 2) ** 2
-        return math.sqrt(a) - self.pole_tip_radius if a > 0 else -math.inf
-
-    @property
-    def turn_length(self) -> float:
-        """Mean turn length 2 (l_p + w_p + 2 t_c) (eq. 137), m."""
-        return 2 * (self.pole_length + self.pole_width + 2 * max(self.coil_thickness, 0.0))
+    def coil_turns(self, turns: float) -> float:
+        """Turns of one pole coil (N per pole)."""
+        return turns
 
     @property
     def bearing_length(self) -> float:
