@@ -124,3 +124,15 @@ def test_notebook_helpers_accept_result_objects(tmp_path):
     assert d["modal"]["natural_frequencies_hz"] == pytest.approx(
         res.modal.natural_frequencies_hz.tolist()
     )
+
+
+def test_unbuildable_model_exits_2(tmp_path):
+    """Valid keys, impossible model: a control loop on a massless shaft."""
+    text = ambopt.config.example_text("homb_rotor").replace(
+        "density_kg_per_m3 = 7850.0", "density_kg_per_m3 = 0.0"
+    )
+    bad = tmp_path / "massless.toml"
+    bad.write_text(text)
+    r = _run("analyze", str(bad), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2, r.stderr
+    assert "positive-definite mass matrix" in r.stderr and "Traceback" not in r.stderr

@@ -112,6 +112,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(f"ambopt: {exc}", file=sys.stderr)
         return 2
+    except ValueError as exc:  # a model that cannot be built from valid-looking input
+        if os.environ.get("AMBOPT_DEBUG"):
+            raise
+        print(f"ambopt: cannot build or analyse the model: {exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("ambopt: interrupted", file=sys.stderr)
         return 130

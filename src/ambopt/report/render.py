@@ -179,6 +179,11 @@ def _html(res: dict[str, Any], images: list[str]) -> str:
     unb = res.get("unbalance_response")
     if unb:
         parts.append("<h2>Unbalance response</h2>")
+        if modal and not modal.get("stable"):
+            parts.append(
+                "<p><b>The system is not stable at the operating speed: steady "
+                "harmonic responses are not reachable there.</b></p>"
+            )
         rows = [
             [
                 p["node"],

@@ -255,7 +255,13 @@ def build_closed_loop(
     K = system.K.toarray()
     Cd = system.C.toarray()
     G = system.G.toarray()
-    cho = sla.cho_factor(M)
+    try:
+        cho = sla.cho_factor(M)
+    except np.linalg.LinAlgError:
+        raise ValueError(
+            "the closed loop needs a positive-definite mass matrix: give every node mass and "
+            "rotary inertia (no massless shaft sections, rotary_inertia = true)"
+        ) from None
     Sq = np.zeros((m, n))
     Bq = np.zeros((m, n))
     for a, c in enumerate(channels):
