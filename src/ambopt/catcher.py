@@ -1,0 +1,55 @@
+"""Catcher (touchdown) bearing contact with Coulomb friction (reference § 4.3.1, derived
+afresh; see ERRATA on eqs. 79–81).
+
+The rotor journal (radius R) touches the catcher's inner race when its eccentricity
+e = |(y, z)| exceeds the clearance C.  With n = (y, z)/e the outward normal and
+t = (−n_z, n_y) the tangent in the sense of the spin (+x), the contact gives on the
+rotor
+
+    normal:   −F_N n,  F_N = max(k (e − C) + c ė, 0)  (no tension; ė = (y ẏ + z ż)/e)
+    friction: −μ F_N s(v_s) t,  torque about x: −μ F_N R s(v_s)
+
+where v_s = (ẏ, ż)·t + Ω R is the slip velocity of the journal surface at the contact
+point (whirl plus spin) and s a smoothed sign, tanh(v_s / v_reg), so that friction
+always opposes slip and the equations stay integrable at stick.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["CatcherBearing", "contact_force"]
+
+
+@dataclass(frozen=True)
+class CatcherBearing:
+    """Clearance C (m), contact stiffness k (N/m) and damping c (N·s/m), friction μ,
+    journal radius R (m), slip-velocity regularization v_reg (m/s)."""
+
+    clearance: float
+    stiffness: float
+    damping: float
+    friction: float
+    journal_radius: float
+    slip_regularization: float = 1e-3
+
+
+def contact_force(
+    cb: CatcherBearing, y: float, z: float, vy: float, vz: float, spin: float
+) -> tuple[float, float, float]:
+    """Force (F_y, F_z) in N and friction torque about x in N·m on the rotor."""
+    e = math.hypot(y, z)
+    pen = e - cb.clearance
+    if pen <= 0.0 or e == 0.0:
+        return 0.0, 0.0, 0.0
+    ny, nz = y / e, z / e
+    edot = ny * vy + nz * vz
+    fn = max(cb.stiffness * pen + cb.damping * edot, 0.0)
+    ty, tz = -nz, ny
+    slip = vy * ty + vz * tz + spin * cb.journal_radius
+    s = math.tanh(slip / cb.slip_regularization)
+    ff = cb.friction * fn * s
+    fy = -fn * ny - ff * ty
+    fz = -fn * nz - ff * tz
+    return fy, fz, -ff * cb.journal_radius
