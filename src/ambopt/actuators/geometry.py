@@ -90,13 +90,24 @@ class _PoleCoil:
     """Coil geometry shared by both stators: a rectangular coil of thickness t_c wound
     around a pole of width w_p and axial length l_p, radially from the pole tip."""
 
-    pole_tip_radius: float
-    coil_thickness: float
+    rotor_radius: float
+    air_gap: float
+    n_poles: int
     coil_space_radius: float
     pole_width: float
     pole_length: float
     wire_diameter: float
     packing_factor: float
+
+    @property
+    def pole_tip_radius(self) -> float:
+        """r_p = r_r + g, m."""
+        return self.rotor_radius + self.air_gap
+
+    @property
+    def coil_thickness(self) -> float:
+        """t_c = r_p tan(π/n_p) − w_p/2 (eqs. 1, 147, 160), m."""
+        return self.pole_tip_radius * math.tan(math.pi / self.n_poles) - self.pole_width / 2
 
     def coil_turns(self, turns: float) -> float:  # pragma: no cover - overridden
         raise NotImplementedError
@@ -144,16 +155,6 @@ class HeteropolarGeometry(_PoleCoil):
     def pole_length(self) -> float:
         """Axial length of the poles (bearing length) l_p = A_g / w_p, m."""
         return self.gap_area / self.pole_width
-
-    @property
-    def pole_tip_radius(self) -> float:
-        """r_p = R_r + g, m."""
-        return self.rotor_radius + self.air_gap
-
-    @property
-    def coil_thickness(self) -> float:
-        """t_c = r_p tan(π/n_p) − w_p/2 (eq. 160), m."""
-        return self.pole_tip_radius * math.tan(math.pi / self.n_poles) - self.pole_width / 2
 
     def coil_turns(self, turns_per_loop: float) -> float:
         """Turns of one pole coil: a loop's N turns split over its two poles."""
@@ -287,19 +288,9 @@ class HomopolarGeometry(_PoleCoil):
         return self.gap_area / self.pole_length
 
     @property
-    def pole_tip_radius(self) -> float:
-        """r_p = r_r + g, m."""
-        return self.rotor_radius + self.air_gap
-
-    @property
     def stator_radius(self) -> float:
         """r_s = (r_s/r_c) · r_c, m."""
         return self.stator_radius_ratio * self.coil_space_radius
-
-    @property
-    def coil_thickness(self) -> float:
-        """t_c = r_p tan(π/n_p) − w_p/2 (eqs. 1, 147), m."""
-        return self.pole_tip_radius * math.tan(math.pi / self.n_poles) - self.pole_width / 2
 
     def coil_turns(self, turns: float) -> float:
         """Turns of one pole coil (N per pole)."""
