@@ -63,42 +63,16 @@ def test_amplifier_loop_gains_give_eq43():
 def test_improper_and_bad_transfer_functions_rejected():
     with pytest.raises(ValueError, match="improper"):
         TransferFunction.of([1.0, 0.0, 0.0], [1.0, 1.0])
-    with pytest.raises(ValueError):
-        ambopt.parse_config(
-            {
-                "name": "x",
-                "materials": {"s": STEEL},
-                "magnetic_materials": {"fe": {"model": "linear", "permeability_H_per_m": 0.002}},
-                "rotor": {
-                    "sections": [
-                        {"length_m": 1.0, "outer_diameter_m": 0.1, "material": "s", "n_elements": 2}
-                    ]
-                },
-                "bearings": [
-                    {
-                        "type": "heteropolar",
-                        "name": "a",
-                        "node": 2,
-                        "turns": 500,
-                        "bias_current_A": 1.0,
-                        "air_gap_m": 5e-4,
-                        "gap_area_m2": 0.01,
-                        "stator_path_m": 0.2,
-                        "rotor_path_m": 0.25,
-                        "stator_material": "fe",
-                        "rotor_material": "fe",
-                        "control": {
-                            "model": "loop",
-                            "sensor_gain_V_per_m": 1e3,
-                            "proportional": 1.0,
-                            "derivative_s": 1e-3,
-                            "amplifier_gain_A_per_V": 1.0,
-                            "amplifier_bandwidth_rad_per_s": 1e4,
-                        },
-                    }
-                ],
-            }
-        )
+    bad = {
+        "model": "loop",
+        "sensor_gain_V_per_m": 1e3,
+        "proportional": 1.0,
+        "derivative_s": 1e-3,
+        "amplifier_gain_A_per_V": 1.0,
+        "amplifier_bandwidth_rad_per_s": 1e4,
+    }  # a derivative gain without a filter
+    with pytest.raises(ambopt.ConfigError, match="derivative gain needs a filter"):
+        short_rotor_one_amb(bad)
 
 
 LOOP = {
@@ -118,7 +92,7 @@ LOOP = {
 }
 
 
-def short_rotor_one_amb():
+def short_rotor_one_amb(control=None):
     """A short thick steel rotor (0.2 m × 0.1 m, 2 elements: first bending ≈ 30 kHz) with
     one Table-3 AMB at its centre of mass, so tilt does not reach the bearing node."""
     return ambopt.parse_config(
@@ -145,7 +119,7 @@ def short_rotor_one_amb():
                     "rotor_path_m": 0.25,
                     "stator_material": "fe",
                     "rotor_material": "fe",
-                    "control": LOOP,
+                    "control": control or LOOP,
                 }
             ],
         }

@@ -127,6 +127,26 @@ class _PoleCoil:
         a = self.coil_space_radius**2 - (self.coil_thickness + self.pole_width / 2) ** 2
         return math.sqrt(a) - self.pole_tip_radius if a > 0 else -math.inf
 
+    def coil_constraints(
+        self, turns: float, min_width: float, length_eq: str, width_eq: str
+    ) -> list[Constraint]:
+        """Coil length within its room, coil width at least ``min_width``, coil space
+        outside the pole tips: the conditions both stator types share."""
+        return [
+            Constraint(
+                "coil_length", self.coil_length(turns), self.coil_length_max, "<=", "m", length_eq
+            ),
+            Constraint("coil_width", self.coil_thickness, min_width, ">=", "m", width_eq),
+            Constraint(
+                "coil_space_outside_poles",
+                self.coil_space_radius,
+                self.pole_tip_radius,
+                ">=",
+                "m",
+                "geometry",
+            ),
+        ]
+
     @property
     def turn_length(self) -> float:
         """Mean length of a turn, 2 (l_p + w_p + 2 t_c) (eq. 137), m."""
@@ -217,17 +237,7 @@ class HeteropolarGeometry(_PoleCoil):
         """Eqs. 163 (coil length), 164–165 (coil width), 167 (stator), 168 (rotor stack),
         plus the implied ones: the coil space outside the pole tips, positive yoke."""
         return [
-            Constraint(
-                "coil_length",
-                self.coil_length(turns_per_loop),
-                self.coil_length_max,
-                "<=",
-                "m",
-                "eq. 163",
-            ),
-            Constraint(
-                "coil_width", self.coil_thickness, self.wire_diameter, ">=", "m", "eqs. 164-165"
-            ),
+            *self.coil_constraints(turns_per_loop, self.wire_diameter, "eq. 163", "eqs. 164-165"),
             Constraint(
                 "stator_thickness",
                 self.stator_outer_radius - self.coil_space_radius,
@@ -243,14 +253,6 @@ class HeteropolarGeometry(_PoleCoil):
                 ">=",
                 "m",
                 "eq. 168",
-            ),
-            Constraint(
-                "coil_space_outside_poles",
-                self.coil_space_radius,
-                self.pole_tip_radius,
-                ">=",
-                "m",
-                "geometry",
             ),
         ]
 
@@ -374,13 +376,8 @@ class HomopolarGeometry(_PoleCoil):
     def constraints(self, turns: float) -> list[Constraint]:
         """Eqs. 144 (outer diameter), 145 (coil length), 146–147 (coil width ≥ 5 d_w),
         148–149 (magnet arc), 151 (length), plus coil space outside the pole tips."""
-        out = [
-            Constraint(
-                "coil_length", self.coil_length(turns), self.coil_length_max, "<=", "m", "eq. 145"
-            ),
-            Constraint(
-                "coil_width", self.coil_thickness, 5 * self.wire_diameter, ">=", "m", "eqs. 146-147"
-            ),
+        out = self.coil_constraints(turns, 5 * self.wire_diameter, "eq. 145", "eqs. 146-147")
+        out.append(
             Constraint(
                 "magnet_arc",
                 self.magnet_arc,
@@ -388,16 +385,8 @@ class HomopolarGeometry(_PoleCoil):
                 "<=",
                 "rad",
                 "eqs. 148-149",
-            ),
-            Constraint(
-                "coil_space_outside_poles",
-                self.coil_space_radius,
-                self.pole_tip_radius,
-                ">=",
-                "m",
-                "geometry",
-            ),
-        ]
+            )
+        )
         if self.max_outer_diameter is not None:
             out.append(
                 Constraint(
