@@ -9,12 +9,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import ambopt
-from ambopt.analysis.harmonic import unbalance_response
-from ambopt.analysis.transient import linear_unbalance_transient
 from ambopt.catcher import CatcherBearing, contact_force
 from ambopt.electronics.amplifier import SaturatingAmplifier
-from ambopt.system.closed_loop import build_closed_loop
 
 CB = CatcherBearing(clearance=2.5e-4, stiffness=1e8, damping=1e3, friction=0.1, journal_radius=0.05)
 
@@ -100,15 +96,3 @@ def test_amplifier_respects_its_limits():
     assert no_limits.di_dt(100.0, 0.0) == pytest.approx(
         no_limits.gains[0] * 100.0 / 2e-3, rel=1e-12
     )
-
-
-def test_linear_transient_reaches_the_harmonic_response():
-    """HOMB example at 3600 rpm from rest: the steady orbit of the integrated linear closed
-    loop (Radau, reference path) equals the harmonic unbalance response within 1 %."""
-    cfg = ambopt.load_config(ambopt.example_path("homb_rotor"))
-    system = ambopt.build_system(cfg)
-    cl = build_closed_loop(system)
-    tr = linear_unbalance_transient(system, cl, 3600.0, 0.2, [12, 5], rtol=1e-6, atol=1e-13)
-    harm = unbalance_response(system, np.array([3600.0]), [12, 5], cl)
-    for k in range(2):
-        assert tr.steady_orbit_radius(k, 1 / 60) == pytest.approx(harm.amplitude[k, 0], rel=1e-2)

@@ -62,6 +62,18 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
         if cfg.runouts and cfg.operating.speed_rpm > 0:
             runout = runout_response(cl, cfg.runouts, cfg.operating.speed_rpm)
     cases = _support_cases(cfg, system) if cfg.support_cases else None
+    lev = unb_tr = ru = None
+    tr = cfg.transient
+    if tr is not None and cl is not None:
+        from .analysis import transient as trn
+
+        plant = trn._plants(system, tr.method)
+        if tr.levitation is None or tr.levitation.enabled:
+            lev = trn.levitation(system, plant)
+        if cfg.unbalances and (tr.unbalance is None or tr.unbalance.enabled):
+            unb_tr = trn.unbalance_transient(system, plant)
+        if tr.run_up is not None:
+            ru = trn.run_up(system, plant)
     return AnalysisResults(
         name=cfg.name,
         rotor=rotor_summary(system),
@@ -76,6 +88,9 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
         support_cases=cases,
         effective=effective,
         runout=runout,
+        levitation=lev,
+        unbalance_transient=unb_tr,
+        run_up=ru,
     )
 
 

@@ -149,6 +149,9 @@ class AnalysisResults:
     support_cases: dict[str, Any] | None = None
     effective: dict[str, Any] | None = None
     runout: RunoutResponse | None = None
+    levitation: Any = None  # TransientStudy
+    unbalance_transient: Any = None  # TransientStudy
+    run_up: Any = None  # (TransientResult, Waterfall, node)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict of the results.json contract (plus geometry and shapes)."""
@@ -173,6 +176,13 @@ class AnalysisResults:
             d["runout"] = self.runout.to_dict()
         if self.support_cases is not None:
             d["support_cases"] = self.support_cases
+        if self.levitation is not None:
+            d["levitation"] = transient_section(self.levitation)
+        if self.unbalance_transient is not None:
+            d["unbalance_transient"] = transient_section(self.unbalance_transient)
+        if self.run_up is not None:
+            res, wf, node = self.run_up
+            d["waterfall"] = {"node": node, **wf.to_dict(max_frequency_hz=_wf_fmax(res))}
         if self.closed_loop_eigenvalues is not None:
             ev = self.closed_loop_eigenvalues
             d["modal"]["closed_loop"] = True
@@ -182,6 +192,42 @@ class AnalysisResults:
                 "imag_rad_per_s": ev.imag.tolist(),
             }
         return clean_json(d)
+
+
+def history_dict(res: Any, max_points: int = 2000) -> dict[str, Any]:
+    """Time histories of a transient, thinned to at most ``max_points`` samples."""
+    step = max(1, int(np.ceil(res.time_s.size / max_points)))
+    sl = slice(None, None, step)
+    return {
+        "time_s": res.time_s[sl],
+        "nodes": list(res.nodes),
+        "y_m": res.displacement[:, 0, sl],
+        "z_m": res.displacement[:, 1, sl],
+        "channels": list(res.labels),
+        "current_A": res.current[:, sl],
+        "voltage_V": res.voltage[:, sl],
+        "force_N": res.force[:, sl],
+        "bearings": list(res.bearing_names),
+        "gap_flux_density_T": [b[:, sl] for b in res.flux_density],
+        "catcher_nodes": list(res.catcher_nodes),
+        "catcher_force_N": res.catcher_force[:, :2, sl],
+    }
+
+
+def transient_section(study: Any) -> dict[str, Any]:
+    """A `levitation` or `unbalance_transient` section: the summary keys, the run's cost
+    and its time histories (and the linear counterpart's, when compared)."""
+    d = dict(study.summary)
+    d["wall_time_s"] = study.result.wall_time_s
+    d["n_steps"] = study.result.n_steps
+    d["history"] = history_dict(study.result)
+    if study.linear is not None:
+        d["linear_history"] = history_dict(study.linear)
+    return d
+
+
+def _wf_fmax(res: Any) -> float:
+    return float(4.0 * res.speed_rad_s.max() / (2 * np.pi))
 
 
 def _version() -> str:

@@ -86,14 +86,26 @@ class HeteropolarAMB:
             iron=self.iron,
         )
 
-    def state(self, y: float, z: float, i_cy: float, i_cz: float) -> HeteropolarState:
-        """Solve the four loops for rotor displacement (y, z) m and control currents A."""
+    def circuit(
+        self, y: float, z: float, i_cy: float, i_cz: float
+    ) -> tuple[tuple[Branch, ...], int]:
+        """The four loops as self-closed branches (+y, +z, −y, −z) and the number of
+        non-reference nodes (none)."""
         disp = (y, z)
         ctrl = (i_cy, i_cz)
+        return (
+            tuple(
+                self._branch(sgn * disp[ax], self.bias_current + sgn * ctrl[ax])
+                for ax, sgn in _LOOPS
+            ),
+            0,
+        )
+
+    def state(self, y: float, z: float, i_cy: float, i_cz: float) -> HeteropolarState:
+        """Solve the four loops for rotor displacement (y, z) m and control currents A."""
         flux = np.empty(4)
         iron_b = np.zeros(4)
-        for k, (ax, sgn) in enumerate(_LOOPS):
-            br = self._branch(sgn * disp[ax], self.bias_current + sgn * ctrl[ax])
+        for k, br in enumerate(self.circuit(y, z, i_cy, i_cz)[0]):
             phi, _ = branch_flux(br, np.array([br.mmf]))
             flux[k] = phi[0]
             if self.iron:

@@ -117,10 +117,15 @@ class HomopolarAMB:
         )
         return tuple(br)
 
+    def circuit(
+        self, y: float, z: float, i_cy: float, i_cz: float
+    ) -> tuple[tuple[Branch, ...], int]:
+        """Branches (poles A1–A4, B1–B4, [rotor], magnet) and number of free nodes."""
+        return self._branches(y, z, i_cy, i_cz), (3 if self.rotor_iron else 2)
+
     def state(self, y: float, z: float, i_cy: float, i_cz: float) -> HomopolarState:
         """Solve the circuit at displacement (y, z) m and control currents (A)."""
-        branches = self._branches(y, z, i_cy, i_cz)
-        n_nodes = 3 if self.rotor_iron else 2
+        branches, n_nodes = self.circuit(y, z, i_cy, i_cz)
         sol = solve_circuit(branches, n_nodes)
         phi = sol.flux[:8]
         eff = self.flux_derate * phi

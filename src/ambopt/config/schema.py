@@ -27,23 +27,29 @@ from pydantic import (
 __all__ = [
     "AnalysisConfig",
     "Bearing",
+    "Catcher",
     "DampingConfig",
     "Disk",
     "HeteropolarBearing",
     "HomopolarBearing",
     "IdealPD",
+    "LevitationConfig",
     "LinearBearing",
     "MagneticMaterial",
     "Material",
     "OperatingConfig",
     "PointMass",
     "RotorConfig",
+    "RunUpConfig",
     "Runout",
     "Sensor",
     "ShaftSection",
+    "StaticLoad",
     "SupportConfig",
     "SystemConfig",
+    "TransientConfig",
     "Unbalance",
+    "UnbalanceTransientConfig",
 ]
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -652,6 +658,94 @@ class Runout(_Strict):
     )
 
 
+class Catcher(_Strict):
+    """A catcher (touchdown) bearing at a node (reference § 4.3.1): radial clearance to the
+    journal, contact stiffness and damping, Coulomb friction and the journal radius."""
+
+    name: str = ""
+    node: Annotated[int, Field(ge=1)]
+    clearance_m: PositiveFloat
+    stiffness_N_per_m: PositiveFloat = 1.0e8
+    damping_N_s_per_m: NonNegFloat = 2.0e4
+    friction: Annotated[float, Field(ge=0, le=2, allow_inf_nan=False)] = 0.1
+    journal_radius_m: PositiveFloat
+    slip_regularization_m_per_s: PositiveFloat = 1.0e-3
+
+
+class StaticLoad(_Strict):
+    """A constant force (F_y, F_z) in N on a node (for example a process load)."""
+
+    name: str = ""
+    node: Annotated[int, Field(ge=1)]
+    force_N: tuple[FiniteFloat, FiniteFloat]
+
+
+class LevitationConfig(_Strict):
+    """Lift-off from rest: the rotor starts displaced as a rigid body by
+    ``initial_position_m`` (default: down by the smallest catcher clearance), at rest,
+    with the electronics at zero, and spins at ``speed_rpm`` (default 0)."""
+
+    enabled: bool = True
+    initial_position_m: tuple[FiniteFloat, FiniteFloat] | None = None
+    duration_s: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] = 0.05
+    speed_rpm: NonNegFloat = 0.0
+
+
+class UnbalanceTransientConfig(_Strict):
+    """Unbalance transient from the static equilibrium (gravity and static loads) at a
+    constant speed (default: the operating speed) until steady state."""
+
+    enabled: bool = True
+    speed_rpm: NonNegFloat | None = None
+    duration_s: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] | None = None
+    steady_revolutions: Annotated[int, Field(ge=1, le=1000)] = 5
+
+
+class RunUpConfig(_Strict):
+    """Linear speed ramp for a waterfall diagram (FFT spectra against speed)."""
+
+    start_rpm: NonNegFloat
+    end_rpm: PositiveFloat
+    duration_s: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)]
+    node: Annotated[int, Field(ge=1)] | None = None
+    n_spectra: Annotated[int, Field(ge=4, le=500)] = 40
+
+
+class TransientConfig(_Strict):
+    """Time transients (reference §§ 4.2.4-4.4): model, integrator and runs.
+
+    ``model = "nonlinear"`` evaluates the actuator forces from the magnetic circuits (B-H
+    saturation), limits the amplifiers and lets the rotor touch the catchers; ``"linear"``
+    keeps the linearized forces, no limits and no catchers (the reference's linear code).
+    ``method = "fast"`` integrates a reduced model with a compiled fixed-step exponential
+    integrator; ``"reference"`` the full model with scipy's Radau at tight tolerances.
+    """
+
+    model: Literal["nonlinear", "linear"] = "nonlinear"
+    method: Literal["fast", "reference"] = "fast"
+    compare_linear: bool = False
+    gravity_m_per_s2: NonNegFloat = 9.80665
+    time_step_s: Annotated[float, Field(gt=0, le=1e-3, allow_inf_nan=False)] = 1.0e-5
+    max_mode_frequency_hz: PositiveFloat = 1.0e4
+    record_interval_s: Annotated[float, Field(gt=0, le=0.1, allow_inf_nan=False)] = 5.0e-5
+    sensor_noise_m: NonNegFloat = 0.0
+    include_runout: bool = Field(
+        default=False,
+        description="add the configured sensor runouts to the sensor signals (at standstill "
+        "a runout is a constant sensor offset)",
+    )
+    seed: Annotated[int, Field(ge=0)] = 0
+    levitation: LevitationConfig | None = None
+    unbalance: UnbalanceTransientConfig | None = None
+    run_up: RunUpConfig | None = None
+
+    @model_validator(mode="after")
+    def _steps(self) -> TransientConfig:
+        if self.record_interval_s < self.time_step_s:
+            raise ValueError("record_interval_s must be >= time_step_s")
+        return self
+
+
 class AnalysisConfig(_Strict):
     """What `analyze` computes and reports."""
 
@@ -680,6 +774,8 @@ class SystemConfig(_Strict):
     sensors: list[Sensor] = Field(default_factory=list)
     unbalances: list[Unbalance] = Field(default_factory=list)
     runouts: list[Runout] = Field(default_factory=list)
+    catchers: list[Catcher] = Field(default_factory=list)
+    static_loads: list[StaticLoad] = Field(default_factory=list)
     support: SupportConfig = SupportConfig()
     support_cases: dict[str, SupportConfig] = Field(
         default_factory=dict,
@@ -687,6 +783,7 @@ class SystemConfig(_Strict):
     )
     operating: OperatingConfig = OperatingConfig()
     analysis: AnalysisConfig = AnalysisConfig()
+    transient: TransientConfig | None = None
 
     @property
     def n_nodes(self) -> int:
@@ -716,6 +813,8 @@ class SystemConfig(_Strict):
             ("bearings", self.bearings),
             ("sensors", self.sensors),
             ("unbalances", self.unbalances),
+            ("catchers", self.catchers),
+            ("static_loads", self.static_loads),
         ):
             for i, item in enumerate(items):
                 if item.node > n:
@@ -766,6 +865,13 @@ class SystemConfig(_Strict):
         for k in self.analysis.response_nodes or []:
             if k > n:
                 problems.append(f"analysis.response_nodes: {k} is out of range 1..{n}")
+        if self.transient is not None and self.transient.run_up is not None:
+            k = self.transient.run_up.node
+            if k is not None and k > n:
+                problems.append(f"transient.run_up.node: {k} is out of range 1..{n}")
+            ru = self.transient.run_up
+            if not ru.start_rpm < ru.end_rpm:
+                problems.append("transient.run_up: need start_rpm < end_rpm")
         if problems:
             raise ValueError("; ".join(problems))
         return self

@@ -19,6 +19,7 @@ __all__ = [
     "campbell_figure",
     "effective_coefficients_figure",
     "eigenvalue_map_figure",
+    "levitation_figure",
     "mode_shapes_figure",
     "orbit_semi_major",
     "rotor_profile_figure",
@@ -26,7 +27,10 @@ __all__ = [
     "save_figure",
     "sensitivity_figure",
     "support_cases_figure",
+    "transient_channels_figure",
     "unbalance_figure",
+    "unbalance_transient_figure",
+    "waterfall_figure",
 ]
 
 WHIRL_COLORS = {
@@ -514,4 +518,114 @@ def effective_coefficients_figure(eff: dict[str, Any]) -> Figure:
         a.grid(True, which="both", lw=0.3)
         a.legend(fontsize=7)
     fig.tight_layout()
+    return fig
+
+
+def _ms(t) -> np.ndarray:
+    return np.asarray(t, dtype=float) * 1e3
+
+
+def levitation_figure(lev: dict[str, Any]) -> Figure:
+    """Vertical displacement at the recorded nodes against time, with the catcher
+    clearance and, when compared, the linear run (the reference's Figs. 38, 42, 82)."""
+    h = lev["history"]
+    fig = Figure(figsize=(8, 4.5))
+    ax = fig.add_subplot(1, 1, 1)
+    for k, node in enumerate(h["nodes"]):
+        ax.plot(_ms(h["time_s"]), np.asarray(h["z_m"][k]) * 1e3, label=f"node {node}")
+    lin = lev.get("linear_history")
+    if lin:
+        for k, node in enumerate(lin["nodes"]):
+            ax.plot(_ms(lin["time_s"]), np.asarray(lin["z_m"][k]) * 1e3, "--", lw=0.9,
+                    label=f"node {node} (linear)")  # fmt: skip
+    c = lev.get("required_lift_m")
+    if c is not None:
+        ax.axhline(-2e3 * c, color="r", ls="--", lw=1, label="catcher clearance")
+        ax.axhline(2e3 * c, color="r", ls="--", lw=1)
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("z (mm)")
+    ok = "success" if lev.get("success") else "failed"
+    ax.set_title(f"Levitation ({lev.get('model')}, {lev.get('method')}): {ok}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
+def transient_channels_figure(sec: dict[str, Any], title: str) -> Figure:
+    """Force, coil current, amplifier voltage and gap flux density against time
+    (the reference's Figs. 39, 43, 44, 83)."""
+    h = sec["history"]
+    t = _ms(h["time_s"])
+    fig = Figure(figsize=(9, 8))
+    axs = [fig.add_subplot(4, 1, k + 1) for k in range(4)]
+    for a, lab in enumerate(h["channels"]):
+        axs[0].plot(t, h["force_N"][a], label=lab)
+        axs[1].plot(t, h["current_A"][a], label=lab)
+        axs[2].plot(t, h["voltage_V"][a], label=lab)
+    lin = sec.get("linear_history")
+    if lin:
+        for a, lab in enumerate(lin["channels"]):
+            if lab.endswith(".z"):
+                axs[1].plot(_ms(lin["time_s"]), lin["current_A"][a], "--", lw=0.8,
+                            label=f"{lab} (linear)")  # fmt: skip
+    for b, name in enumerate(h["bearings"]):
+        flux = np.asarray(h["gap_flux_density_T"][b])
+        for k in range(flux.shape[0]):
+            axs[3].plot(t, flux[k], lw=0.8, label=f"{name} gap {k + 1}")
+    for ax, yl in zip(axs, ("force (N)", "current (A)", "voltage (V)", "B gap (T)"), strict=True):
+        ax.set_ylabel(yl)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=6, ncol=4)
+    axs[-1].set_xlabel("time (ms)")
+    axs[0].set_title(title)
+    return fig
+
+
+def unbalance_transient_figure(sec: dict[str, Any]) -> Figure:
+    """Displacements against time and the steady orbits at the bearings (Fig. 36)."""
+    h = sec["history"]
+    t = _ms(h["time_s"])
+    fig = Figure(figsize=(10, 4.5))
+    ax = fig.add_subplot(1, 2, 1)
+    ax2 = fig.add_subplot(1, 2, 2)
+    n = len(t)
+    tail = slice(int(0.8 * n), None)
+    for k, node in enumerate(h["nodes"]):
+        y = np.asarray(h["y_m"][k]) * 1e6
+        z = np.asarray(h["z_m"][k]) * 1e6
+        ax.plot(t, y, lw=0.7, label=f"node {node} y")
+        ax.plot(t, z, lw=0.7, label=f"node {node} z")
+        ax2.plot(y[tail], z[tail], lw=0.9, label=f"node {node}")
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("displacement (µm)")
+    ax.set_title(
+        f"Unbalance transient at {sec['speed_rpm']:.0f} rpm: steady amplitude "
+        f"{sec['steady_amplitude_m'] * 1e6:.3g} µm, zone {sec['zone']}"
+    )
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=6, ncol=2)
+    ax2.set_aspect("equal", adjustable="datalim")
+    ax2.set_xlabel("y (µm)")
+    ax2.set_ylabel("z (µm)")
+    ax2.set_title("orbits (last 20 %)")
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(fontsize=6)
+    return fig
+
+
+def waterfall_figure(wf: dict[str, Any]) -> Figure:
+    """Waterfall: amplitude spectra stacked against speed, with the 1X line (Fig. 37)."""
+    f = np.asarray(wf["frequency_hz"])
+    rpm = np.asarray(wf["speed_rpm"])
+    A = np.asarray(wf["amplitude_m"]) * 1e6
+    fig = Figure(figsize=(8, 6))
+    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    for k in range(rpm.size):
+        ax.plot(f, np.full_like(f, rpm[k]), A[k], lw=0.8, color="tab:blue")
+    ax.plot(rpm / 60, rpm, np.zeros_like(rpm), "r--", lw=1, label="1X")
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("speed (rpm)")
+    ax.set_zlabel("amplitude (µm)")
+    ax.set_title(f"Waterfall at node {wf['node']}")
+    ax.legend(fontsize=7)
     return fig

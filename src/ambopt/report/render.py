@@ -72,6 +72,20 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
         speed = results.get("modal", {}).get("speed_rpm")
         fig = plots.campbell_figure(results["campbell"], speed)
         files.append(plots.save_figure(fig, out / "campbell.png"))
+    if results.get("levitation"):
+        lev = results["levitation"]
+        files.append(plots.save_figure(plots.levitation_figure(lev), out / "levitation.png"))
+        fig = plots.transient_channels_figure(lev, "Levitation: actuator channels")
+        files.append(plots.save_figure(fig, out / "levitation_channels.png"))
+    if results.get("unbalance_transient"):
+        ut = results["unbalance_transient"]
+        fig = plots.unbalance_transient_figure(ut)
+        files.append(plots.save_figure(fig, out / "unbalance_transient.png"))
+        fig = plots.transient_channels_figure(ut, "Unbalance transient: actuator channels")
+        files.append(plots.save_figure(fig, out / "unbalance_transient_channels.png"))
+    if results.get("waterfall"):
+        fig = plots.waterfall_figure(results["waterfall"])
+        files.append(plots.save_figure(fig, out / "waterfall.png"))
     page = out / "report.html"
     page.write_text(_html(results, [f.name for f in files]), encoding="utf-8")
     files.append(page)
@@ -176,6 +190,20 @@ def _html(res: dict[str, Any], images: list[str]) -> str:
             for i in range(len(modal["natural_frequencies_hz"]))
         ]
         parts.append(_table(rows, ["mode", "fn (Hz)", "fd (Hz)", "ζ", "AF", "kind", "whirl"]))
+    for key, title in (
+        ("levitation", "Levitation"),
+        ("unbalance_transient", "Unbalance transient"),
+    ):
+        sec = res.get(key)
+        if sec:
+            parts.append(f"<h2>{title}</h2>")
+            rows = [[k, v] for k, v in sec.items() if not isinstance(v, dict | list)]
+            rows += [[k, v] for k, v in sec.items() if isinstance(v, list) and len(v) <= 8]
+            parts.append(_table(rows, ["quantity", "value (SI)"]))
+            if isinstance(sec.get("linear"), dict):
+                lin = sec["linear"]
+                rows = [[k, v] for k, v in lin.items() if not isinstance(v, dict | list)]
+                parts.append("<p>linear counterpart:</p>" + _table(rows, ["quantity", "value"]))
     unb = res.get("unbalance_response")
     if unb:
         parts.append("<h2>Unbalance response</h2>")

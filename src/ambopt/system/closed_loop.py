@@ -112,6 +112,8 @@ class _Chain:
     Bu: NDArray
     Be: NDArray
     out: dict[str, tuple[NDArray, NDArray, NDArray]]
+    amp_index: NDArray  # per channel: index of the amplifier's state in x_e
+    amp_gain: NDArray  # per channel: i = amp_gain · x_e[amp_index]
 
 
 def _chain(channels: list[Channel]) -> _Chain:
@@ -132,6 +134,8 @@ def _chain(channels: list[Channel]) -> _Chain:
     Be = np.zeros((n, m))
     names = ("v_s", "c", "v_c", "i", "i_f")
     out = {k: (np.zeros((m, n)), np.zeros((m, m)), np.zeros((m, m))) for k in names}
+    amp_index = np.zeros(m, dtype=int)
+    amp_gain = np.zeros(m)
     off = 0
     for a, parts in enumerate(blocks):
         # each signal as (row over x_e, coefficient of u_a, coefficient of e_a)
@@ -158,11 +162,16 @@ def _chain(channels: list[Channel]) -> _Chain:
         v_c = feed(parts[1], idx[1], c)
         i = feed(parts[2], idx[2], v_c)
         i_f = feed(parts[3], idx[3], i)
+        amp = parts[2]
+        if amp.n != 1 or amp.D[0, 0] != 0.0:  # pragma: no cover - blocks.amplifier is 1st order
+            raise ValueError("the amplifier must be a strictly proper first-order block")
+        amp_index[a] = idx[2].start
+        amp_gain[a] = amp.C[0, 0]
         for name, sig in zip(names, (v_s, c, v_c, i, i_f), strict=True):
             out[name][0][a] = sig[0]
             out[name][1][a, a] = sig[1]
             out[name][2][a, a] = sig[2]
-    return _Chain(A, Bu, Be, out)
+    return _Chain(A, Bu, Be, out, amp_index, amp_gain)
 
 
 @dataclass(frozen=True)
@@ -180,6 +189,10 @@ class ClosedLoop:
     n_electronics: int
     n_support: int
     outputs: dict[str, tuple[NDArray, NDArray, NDArray]] = field(repr=False)
+    amplifier_states: NDArray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    amplifier_gains: NDArray = field(default_factory=lambda: np.zeros(0))
+    support_B: NDArray = field(default_factory=lambda: np.zeros((0, 0)))  # stator force → ẋ_g
+    support_C: NDArray = field(default_factory=lambda: np.zeros((0, 0)))  # x_g → stator disp.
 
     @property
     def n_states(self) -> int:
@@ -244,7 +257,18 @@ def build_closed_loop(
     m = len(channels)
     if support is None:
         support = support_realization(cfg.support, [c.label for c in channels])
-    ch = _chain(channels) if m else _Chain(np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)), {})
+    ch = (
+        _chain(channels)
+        if m
+        else _Chain(
+            np.zeros((0, 0)),
+            np.zeros((0, 0)),
+            np.zeros((0, 0)),
+            {},
+            np.zeros(0, dtype=int),
+            np.zeros(0),
+        )
+    )
     ne = ch.A.shape[0]
     Ag, Bg, Cg = (
         support if support is not None else (np.zeros((0, 0)), np.zeros((0, m)), np.zeros((m, 0)))
@@ -328,4 +352,20 @@ def build_closed_loop(
         Cu[:, iq] = Sq
         Cu[:, ig] = -Cg
         outputs["sensed"] = (Cu, np.zeros((m, m)), np.eye(m))
-    return ClosedLoop(system, tuple(channels), A0, A1, Be, Bf, Br, n, ne, ng, outputs)
+    return ClosedLoop(
+        system,
+        tuple(channels),
+        A0,
+        A1,
+        Be,
+        Bf,
+        Br,
+        n,
+        ne,
+        ng,
+        outputs,
+        2 * n + ch.amp_index,
+        ch.amp_gain,
+        Bg,
+        Cg,
+    )

@@ -1,0 +1,653 @@
+"""Compiled kernels of the fast transient path (numba ``njit``).
+
+Two pieces, both written in the subset of Python that numba compiles:
+
+* a magnetic-circuit solver over a flat table of branches (``CircuitTable`` in
+  ``transient_plant``): per branch a linear reluctance that varies linearly with the
+  rotor displacement, an MMF that varies linearly with the two control currents, and
+  iron segments in series with a B–H curve (linear, eq. 16 piecewise, Froehlich).
+  Node potentials by a damped Newton iteration warm-started from the previous time
+  step; branch fluxes by a safeguarded scalar Newton.  The force on the rotor follows
+  from virtual work at constant flux: F = −½ d_B² Σ_b φ_b² ∇_u R_b.
+* the fixed-step exponential integrator (ETD2, Cox & Matthews 2002) of
+  Ẋ = A X + B u(X, t): X_{n+1} = e^{hA} X_n + h φ₁(hA) B u_n + h φ₂(hA) B (u_n − u_{n−1}).
+  The stiff linear closed loop is integrated exactly; the nonlinear corrections u
+  (actuator force minus its linearization, voltage clipping, catcher contact, unbalance,
+  runout, gyroscopic change of a speed ramp) are treated as second-order extrapolated
+  inputs.
+
+The plain-NumPy twin is the same source run by the interpreter: with the environment
+variable ``NUMBA_DISABLE_JIT=1`` numba leaves every function uncompiled; the tests run
+a transient both ways and compare.  The module has no I/O.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # numba is a core dependency; the fallback keeps the interpreter path usable
+    from numba import njit as _numba_njit
+
+    def _jit(f):
+        return _numba_njit(cache=True)(f)
+
+except ImportError:  # pragma: no cover
+
+    def _jit(f):
+        return f
+
+
+MU0 = 4e-7 * math.pi
+
+# status codes of the integrator
+OK, NONFINITE, GAP_CLOSED, CIRCUIT_FAILED = 0, 1, 2, 3
+
+
+@_jit
+def h_of_b(cpar, s, b):
+    """Field H (A/m) and dH/dB of curve row ``s`` at flux density b ≥ 0 (T)."""
+    t = int(cpar[s, 0])
+    if t == 0:
+        mu = cpar[s, 1]
+        return b / mu, 1.0 / mu
+    if t == 1:
+        mu1, mu2, b1, b2, sl = cpar[s, 1], cpar[s, 2], cpar[s, 3], cpar[s, 4], cpar[s, 5]
+        if b <= b1:
+            return b / mu1, 1.0 / mu1
+        h1 = b1 / mu1
+        if b <= b2:
+            return h1 + (b - b1) / mu2, 1.0 / mu2
+        if sl > 0.0:
+            return h1 + (b2 - b1) / mu2 + (b - b2) / sl, 1.0 / sl
+        return np.inf, np.inf
+    js, hk = cpar[s, 1], cpar[s, 2]
+    p = MU0 * hk + js - b
+    h = (-p + math.sqrt(p * p + 4.0 * MU0 * b * hk)) / (2.0 * MU0)
+    return h, 1.0 / (MU0 + js * hk / (hk + h) ** 2)
+
+
+@_jit
+def branch_h(R, s0, s1, slen, sarea, cpar, phi):
+    """Branch characteristic h(φ) = Rφ + Σ l_s H_s(φ/A_s) and its slope, φ ≥ 0."""
+    h = R * phi
+    d = R
+    for s in range(s0, s1):
+        hh, dd = h_of_b(cpar, s, phi / sarea[s])
+        h += slen[s] * hh
+        d += slen[s] / sarea[s] * dd
+    return h, d
+
+
+@_jit
+def branch_flux(R, s0, s1, slen, sarea, cpar, fmax, htop, u, guess):
+    """Flux φ (Wb) and dφ/du (H) of a branch driven by the drop u (A), odd in u."""
+    a = abs(u)
+    sg = 1.0 if u >= 0.0 else -1.0
+    if a == 0.0:
+        _, d0 = branch_h(R, s0, s1, slen, sarea, cpar, 0.0)
+        return 0.0, 1.0 / d0
+    if a >= htop:
+        return sg * fmax, 0.0
+    hi = fmax
+    if R > 0.0:
+        hi = min(hi, a / R)
+    if not math.isfinite(hi):
+        g = a * 1e-6
+        for _ in range(200):
+            hg, _ = branch_h(R, s0, s1, slen, sarea, cpar, g)
+            if hg >= a:
+                break
+            g *= 4.0
+        hi = g
+    lo = 0.0
+    phi = abs(guess)
+    if not (lo < phi < hi):
+        _, d0 = branch_h(R, s0, s1, slen, sarea, cpar, 0.0)
+        phi = a / d0 if a / d0 < hi else 0.5 * (lo + hi)
+    for _ in range(100):
+        hv, d = branch_h(R, s0, s1, slen, sarea, cpar, phi)
+        f = hv - a
+        if abs(f) <= 1e-13 * a:
+            break
+        if f > 0.0:
+            hi = phi
+        else:
+            lo = phi
+        new = phi - f / d if (math.isfinite(d) and d > 0.0) else -1.0
+        if not (lo < new < hi):
+            new = 0.5 * (lo + hi)
+        if abs(new - phi) <= 1e-15 * new:
+            phi = new
+            break
+        phi = new
+    _, d = branch_h(R, s0, s1, slen, sarea, cpar, phi)
+    dphi = 1.0 / d if (math.isfinite(d) and d > 0.0) else 0.0
+    return sg * phi, dphi
+
+
+@_jit
+def _solve_small(J, r, n):
+    """Solve J x = r (n ≤ 4) by Gaussian elimination with partial pivoting."""
+    A = J[:n, :n].copy()
+    b = r[:n].copy()
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > abs(A[p, k]):
+                p = i
+        if p != k:
+            for j in range(n):
+                A[k, j], A[p, j] = A[p, j], A[k, j]
+            b[k], b[p] = b[p], b[k]
+        piv = A[k, k]
+        if piv == 0.0:
+            piv = 1e-300
+        for i in range(k + 1, n):
+            f = A[i, k] / piv
+            for j in range(k, n):
+                A[i, j] -= f * A[k, j]
+            b[i] -= f * b[k]
+    x = np.zeros(n)
+    for k in range(n - 1, -1, -1):
+        acc = b[k]
+        for j in range(k + 1, n):
+            acc -= A[k, j] * x[j]
+        x[k] = acc / (A[k, k] if A[k, k] != 0.0 else 1e-300)
+    return x
+
+
+@_jit
+def _fluxes(b0, b1, tail, head, R, mmf, U, seg, slen, sarea, cpar, fmax, htop, phi, dphi):
+    for k in range(b0, b1):
+        du = mmf[k - b0]
+        if tail[k] >= 0:
+            du += U[tail[k]]
+        if head[k] >= 0:
+            du -= U[head[k]]
+        phi[k], dphi[k] = branch_flux(
+            R[k - b0], seg[k], seg[k + 1], slen, sarea, cpar, fmax[k], htop[k], du, phi[k]
+        )
+
+
+@_jit
+def solve_bearing(
+    b,
+    y,
+    z,
+    iy,
+    iz,
+    bbr,
+    bnodes,
+    tail,
+    head,
+    R0,
+    gy,
+    gz,
+    m0,
+    ky,
+    kz,
+    seg,
+    slen,
+    sarea,
+    cpar,
+    fmax,
+    htop,
+    U,
+    phi,
+    dphi,
+):
+    """Solve bearing b's circuit in place (U: its node potentials, warm start; phi, dphi:
+    branch fluxes).  Returns the status (OK, GAP_CLOSED, CIRCUIT_FAILED)."""
+    b0, b1 = bbr[b], bbr[b + 1]
+    nb = b1 - b0
+    R = np.empty(nb)
+    mmf = np.empty(nb)
+    for k in range(b0, b1):
+        R[k - b0] = R0[k] + gy[k] * y + gz[k] * z
+        if (gy[k] != 0.0 or gz[k] != 0.0) and R[k - b0] <= 1e-3 * R0[k]:
+            return GAP_CLOSED
+        mmf[k - b0] = m0[k] + ky[k] * iy + kz[k] * iz
+    nn = bnodes[b]
+    _fluxes(b0, b1, tail, head, R, mmf, U, seg, slen, sarea, cpar, fmax, htop, phi, dphi)
+    if nn == 0:
+        return OK
+    r = np.zeros(nn)
+    J = np.zeros((nn, nn))
+    Ut = np.empty(nn)
+    phi_t = phi.copy()
+    dphi_t = dphi.copy()
+    for _ in range(100):
+        r[:] = 0.0
+        J[:, :] = 0.0
+        scale = 1e-300
+        for k in range(b0, b1):
+            scale = max(scale, abs(phi[k]))
+            t, h = tail[k], head[k]
+            if t >= 0:
+                r[t] += phi[k]
+                J[t, t] += dphi[k]
+            if h >= 0:
+                r[h] -= phi[k]
+                J[h, h] += dphi[k]
+            if t >= 0 and h >= 0:
+                J[t, h] -= dphi[k]
+                J[h, t] -= dphi[k]
+        rmax = 0.0
+        for i in range(nn):
+            rmax = max(rmax, abs(r[i]))
+        if rmax <= 1e-11 * scale:
+            return OK
+        dmax = 1e-300
+        for i in range(nn):
+            dmax = max(dmax, abs(J[i, i]))
+        for i in range(nn):
+            J[i, i] += 1e-12 * dmax
+        step = _solve_small(J, r, nn)
+        norm0 = 0.0
+        for i in range(nn):
+            norm0 += r[i] * r[i]
+        tstep = 1.0
+        improved = False
+        for _ls in range(40):
+            for i in range(nn):
+                Ut[i] = U[i] - tstep * step[i]
+            for k in range(b0, b1):
+                phi_t[k] = phi[k]
+            _fluxes(
+                b0, b1, tail, head, R, mmf, Ut, seg, slen, sarea, cpar, fmax, htop, phi_t, dphi_t
+            )
+            rn = np.zeros(nn)
+            for k in range(b0, b1):
+                if tail[k] >= 0:
+                    rn[tail[k]] += phi_t[k]
+                if head[k] >= 0:
+                    rn[head[k]] -= phi_t[k]
+            norm1 = 0.0
+            for i in range(nn):
+                norm1 += rn[i] * rn[i]
+            if norm1 < norm0:
+                improved = True
+                break
+            tstep *= 0.5
+        if not improved:
+            return OK if rmax <= 1e-8 * scale else CIRCUIT_FAILED
+        for i in range(nn):
+            U[i] = Ut[i]
+        for k in range(b0, b1):
+            phi[k] = phi_t[k]
+            dphi[k] = dphi_t[k]
+    return CIRCUIT_FAILED
+
+
+@_jit
+def _speed(t, om0, alpha, t_ramp):
+    """Spin speed Ω (rad/s), its rate and the rotation angle at time t."""
+    if t <= t_ramp:
+        return om0 + alpha * t, alpha, om0 * t + 0.5 * alpha * t * t
+    om1 = om0 + alpha * t_ramp
+    return om1, 0.0, om0 * t_ramp + 0.5 * alpha * t_ramp * t_ramp + om1 * (t - t_ramp)
+
+
+@_jit
+def inputs(
+    t,
+    step,
+    x,
+    u,
+    CY,
+    DY,
+    Y,
+    r,
+    nch,
+    ncat,
+    nunb,
+    circ,
+    amps,
+    cats,
+    unb,
+    speed,
+    runout,
+    noise,
+    gyro_lo,
+    gyro_n,
+    om_ref,
+    flags,
+    U,
+    phi,
+    dphi,
+    force,
+    volt,
+    bgap,
+    fcat,
+):
+    """Evaluate the correction inputs u at (t, x) and the diagnostics; returns a status."""
+    (
+        bbr,
+        bnodes,
+        tail,
+        head,
+        R0,
+        gy,
+        gz,
+        m0,
+        ky,
+        kz,
+        seg,
+        slen,
+        sarea,
+        cpar,
+        fmax,
+        htop,
+        derate,
+        garea,
+        kd,
+        ki,
+    ) = circ
+    kamp, gam, Lc, vsat = amps
+    om0, alpha, t_ramp = speed
+    ro_ch, ro_order, ro_amp, ro_phase = runout
+    nl_force, nl_amp, use_cat = flags[0], flags[1], flags[2]
+    om, omd, ang = _speed(t, om0, alpha, t_ramp)
+    # sensor runout and noise (per channel)
+    for a in range(nch):
+        r[a] = 0.0
+    for j in range(ro_ch.shape[0]):
+        r[ro_ch[j]] += ro_amp[j] * math.cos(ro_order[j] * ang + ro_phase[j])
+    if noise.shape[0] > 0:
+        for a in range(nch):
+            r[a] += noise[min(step, noise.shape[0] - 1), a]
+    ny = CY.shape[0]
+    for i in range(ny):
+        acc = 0.0
+        for j in range(CY.shape[1]):
+            acc += CY[i, j] * x[j]
+        for a in range(nch):
+            acc += DY[i, a] * r[a]
+        Y[i] = acc
+    status = OK
+    nbear = bnodes.shape[0]
+    for b in range(nbear):
+        cy, cz = 2 * b, 2 * b + 1
+        ry, rz = Y[cy], Y[cz]
+        fy_, fz_ = Y[nch + cy], Y[nch + cz]
+        st = solve_bearing(
+            b,
+            ry,
+            rz,
+            fy_,
+            fz_,
+            bbr,
+            bnodes,
+            tail,
+            head,
+            R0,
+            gy,
+            gz,
+            m0,
+            ky,
+            kz,
+            seg,
+            slen,
+            sarea,
+            cpar,
+            fmax,
+            htop,
+            U[b],
+            phi,
+            dphi,
+        )
+        if st != OK:
+            status = st
+        Fy = 0.0
+        Fz = 0.0
+        for k in range(bbr[b], bbr[b + 1]):
+            e = derate[b] * phi[k]
+            Fy -= 0.5 * e * e * gy[k]
+            Fz -= 0.5 * e * e * gz[k]
+            bgap[k] = e / garea[b]
+        Fly = kd[cy] * ry + ki[cy] * fy_
+        Flz = kd[cz] * rz + ki[cz] * fz_
+        if nl_force:
+            u[cy] = Fy - Fly
+            u[cz] = Fz - Flz
+            force[cy] = Fy
+            force[cz] = Fz
+        else:
+            u[cy] = 0.0
+            u[cz] = 0.0
+            force[cy] = Fly
+            force[cz] = Flz
+    for a in range(nch):
+        i = Y[2 * nch + a]
+        vin = Y[3 * nch + a]
+        v = kamp[a] * (vin - gam[a] * i)
+        if nl_amp:
+            vc = min(max(v, -vsat[a]), vsat[a])
+            u[nch + a] = (vc - v) / Lc[a]
+            volt[a] = vc
+        else:
+            u[nch + a] = 0.0
+            volt[a] = v
+    off = 2 * nch
+    yoff = 4 * nch
+    for c in range(ncat):
+        cy = Y[yoff + 4 * c]
+        cz = Y[yoff + 4 * c + 1]
+        vy = Y[yoff + 4 * c + 2]
+        vz = Y[yoff + 4 * c + 3]
+        fyc = 0.0
+        fzc = 0.0
+        tq = 0.0
+        if use_cat:
+            clr, kc, cc, mu, rj, vreg = (
+                cats[c, 0],
+                cats[c, 1],
+                cats[c, 2],
+                cats[c, 3],
+                cats[c, 4],
+                cats[c, 5],
+            )
+            e = math.sqrt(cy * cy + cz * cz)
+            pen = e - clr
+            if pen > 0.0 and e > 0.0:
+                ny_, nz_ = cy / e, cz / e
+                fn = max(kc * pen + cc * (ny_ * vy + nz_ * vz), 0.0)
+                ty, tz = -nz_, ny_
+                slip = vy * ty + vz * tz + om * rj
+                ff = mu * fn * math.tanh(slip / vreg)
+                fyc = -fn * ny_ - ff * ty
+                fzc = -fn * nz_ - ff * tz
+                tq = -ff * rj
+        u[off + 2 * c] = fyc
+        u[off + 2 * c + 1] = fzc
+        fcat[3 * c] = fyc
+        fcat[3 * c + 1] = fzc
+        fcat[3 * c + 2] = tq
+    off += 2 * ncat
+    for k in range(nunb):
+        th = ang + unb[k, 1]
+        me = unb[k, 0]
+        u[off + 2 * k] = me * (om * om * math.cos(th) + omd * math.sin(th))
+        u[off + 2 * k + 1] = me * (om * om * math.sin(th) - omd * math.cos(th))
+    off += 2 * nunb
+    for a in range(nch):
+        u[off + a] = r[a]
+    off += nch
+    for j in range(gyro_n):
+        u[off + j] = (om - om_ref) * x[gyro_lo + j]
+    off += gyro_n
+    u[off] = 1.0
+    return status
+
+
+@_jit
+def etd2(
+    Phi,
+    G1,
+    G2,
+    x0,
+    t0,
+    h,
+    n_steps,
+    stride,
+    CY,
+    DY,
+    nch,
+    ncat,
+    nunb,
+    circ,
+    amps,
+    isat,
+    amp_idx,
+    amp_c,
+    cats,
+    unb,
+    speed,
+    runout,
+    noise,
+    gyro_lo,
+    gyro_n,
+    om_ref,
+    flags,
+    rec_rows,
+    n_nodes_max,
+):
+    """Integrate n_steps of ETD2 from x0 at t0; record every ``stride`` steps.
+
+    Returns (status, n_recorded, t, displacements, currents, voltages, forces, gap flux
+    densities, catcher forces/torques, final state).
+    """
+    n = x0.shape[0]
+    nu = G1.shape[1]
+    nbear = circ[1].shape[0]
+    nbr = circ[2].shape[0]
+    n_rec = n_steps // stride + 1
+    t_rec = np.zeros(n_rec)
+    d_rec = np.zeros((n_rec, rec_rows.shape[0]))
+    i_rec = np.zeros((n_rec, nch))
+    v_rec = np.zeros((n_rec, nch))
+    f_rec = np.zeros((n_rec, nch))
+    b_rec = np.zeros((n_rec, nbr))
+    c_rec = np.zeros((n_rec, 3 * ncat))
+    u = np.zeros(nu)
+    u_prev = np.zeros(nu)
+    Y = np.zeros(CY.shape[0])
+    r = np.zeros(nch)
+    U = np.zeros((max(nbear, 1), max(n_nodes_max, 1)))
+    phi = np.zeros(nbr)
+    dphi = np.zeros(nbr)
+    force = np.zeros(nch)
+    volt = np.zeros(nch)
+    bgap = np.zeros(nbr)
+    fcat = np.zeros(3 * ncat)
+    x = x0.copy()
+    xn = np.zeros(n)
+    st = inputs(
+        t0,
+        0,
+        x,
+        u,
+        CY,
+        DY,
+        Y,
+        r,
+        nch,
+        ncat,
+        nunb,
+        circ,
+        amps,
+        cats,
+        unb,
+        speed,
+        runout,
+        noise,
+        gyro_lo,
+        gyro_n,
+        om_ref,
+        flags,
+        U,
+        phi,
+        dphi,
+        force,
+        volt,
+        bgap,
+        fcat,
+    )
+    for j in range(nu):
+        u_prev[j] = u[j]
+    k_rec = 0
+    status = st
+    for step in range(n_steps + 1):
+        if step % stride == 0 and k_rec < n_rec:
+            t_rec[k_rec] = t0 + step * h
+            for j in range(rec_rows.shape[0]):
+                d_rec[k_rec, j] = Y[rec_rows[j]]
+            for a in range(nch):
+                i_rec[k_rec, a] = Y[2 * nch + a]
+                v_rec[k_rec, a] = volt[a]
+                f_rec[k_rec, a] = force[a]
+            for k in range(nbr):
+                b_rec[k_rec, k] = bgap[k]
+            for k in range(3 * ncat):
+                c_rec[k_rec, k] = fcat[k]
+            k_rec += 1
+        if status != OK or step == n_steps:
+            break
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += Phi[i, j] * x[j]
+            for j in range(nu):
+                acc += G1[i, j] * u[j] + G2[i, j] * (u[j] - u_prev[j])
+            xn[i] = acc
+        if flags[1]:
+            for a in range(nch):
+                ia = amp_c[a] * xn[amp_idx[a]]
+                if ia > isat[a]:
+                    xn[amp_idx[a]] = isat[a] / amp_c[a]
+                elif ia < -isat[a]:
+                    xn[amp_idx[a]] = -isat[a] / amp_c[a]
+        finite = True
+        for i in range(n):
+            x[i] = xn[i]
+            if not math.isfinite(xn[i]):
+                finite = False
+        if not finite:
+            status = NONFINITE
+            break
+        for j in range(nu):
+            u_prev[j] = u[j]
+        status = inputs(
+            t0 + (step + 1) * h,
+            step + 1,
+            x,
+            u,
+            CY,
+            DY,
+            Y,
+            r,
+            nch,
+            ncat,
+            nunb,
+            circ,
+            amps,
+            cats,
+            unb,
+            speed,
+            runout,
+            noise,
+            gyro_lo,
+            gyro_n,
+            om_ref,
+            flags,
+            U,
+            phi,
+            dphi,
+            force,
+            volt,
+            bgap,
+            fcat,
+        )
+    return status, k_rec, t_rec, d_rec, i_rec, v_rec, f_rec, b_rec, c_rec, x

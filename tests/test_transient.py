@@ -1,0 +1,243 @@
+"""Transients (issue 5): the compiled circuit against the Python actuator models, the
+fast path against the reference path and the harmonic response, the small-signal limit,
+time-step convergence, the drop onto the catchers, amplifier limits, the interpreter
+twin of the kernels."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import ambopt
+from ambopt.analysis import transient as T
+from ambopt.analysis.harmonic import _respond, orbit_semi_major
+from ambopt.analysis.transient_plant import build_plant, reduce_plant
+from ambopt.system.closed_loop import build_closed_loop
+
+
+def _system(name: str, **transient):
+    cfg = ambopt.load_config(ambopt.example_path(name))
+    d = cfg.model_dump()
+    d["transient"] = {**(d.get("transient") or {}), **transient}
+    return ambopt.build_system(type(cfg).model_validate(d))
+
+
+@pytest.fixture(scope="module")
+def homb():
+    sysm = _system("homb_rotor", gravity_m_per_s2=0.0)
+    cl = build_closed_loop(sysm)
+    full = build_plant(sysm, closed_loop=cl)
+    return sysm, cl, full, reduce_plant(full, 1e4)
+
+
+@pytest.fixture(scope="module")
+def heavy():
+    sysm = _system("heavy_rotor_hemb", gravity_m_per_s2=0.0)
+    full = build_plant(sysm)
+    return sysm, full, reduce_plant(full, 1e4)
+
+
+def _kernel_force(plant, b, y, z, iy, iz):
+    from ambopt.analysis import _kernels as K
+
+    c = plant.circuit
+    U = np.zeros(max(c.n_nodes_max, 1))
+    phi = np.zeros(c.R0.size)
+    dphi = np.zeros(c.R0.size)
+    st = K.solve_bearing(b, y, z, iy, iz, c.bbr, c.bnodes, c.tail, c.head, c.R0, c.gy, c.gz,
+                         c.m0, c.ky, c.kz, c.seg, c.slen, c.sarea, c.cpar, c.fmax, c.htop, U,
+                         phi, dphi)  # fmt: skip
+    assert st == K.OK
+    sl = slice(c.bbr[b], c.bbr[b + 1])
+    e = c.derate[b] * phi[sl]
+    F = np.array([-0.5 * np.sum(e * e * c.gy[sl]), -0.5 * np.sum(e * e * c.gz[sl])])
+    return F, e[list(np.array(c.gap_branches[b]) - c.bbr[b])] / c.garea[b]
+
+
+@pytest.mark.parametrize("name", ["homb_rotor", "heavy_rotor_hemb", "hemb_design_a"])
+def test_compiled_circuit_equals_the_actuator_models(name):
+    """Random displacements and currents, deep into saturation: the kernel's force
+    (virtual work on the table read off the branches) equals the actuator model's
+    (pole forces from its own circuit solution) to 1e-8 relative."""
+    sysm = _system(name)
+    acts = [b.actuator for b in sysm.bearings if b.actuator is not None]
+    from ambopt.analysis.transient_plant import circuit_table
+
+    tab = circuit_table(acts)
+
+    class P:
+        circuit = tab
+
+    rng = np.random.default_rng(3)
+    for b, act in enumerate(acts):
+        g = act.air_gap
+        for _ in range(25):
+            y, z = rng.uniform(-0.6 * g, 0.6 * g, 2) / np.sqrt(2)
+            iy, iz = rng.uniform(-12, 12, 2)
+            F, B = _kernel_force(P, b, y, z, iy, iz)
+            st = act.state(y, z, iy, iz)
+            scale = max(np.abs(st.force).max(), 1.0)
+            np.testing.assert_allclose(F, st.force, atol=1e-8 * scale)
+            np.testing.assert_allclose(B, st.gap_flux_density, atol=1e-9)
+
+
+def test_linear_unbalance_transient_equals_the_harmonic_response(homb):
+    """HOMB at 3600 rpm from rest, no gravity: the steady orbit of the fast linear run
+    equals the harmonic response within 1 % (measured 0.08 %: the slowest mode has not
+    fully decayed after 0.3 s)."""
+    sysm, cl, _, red = homb
+    x = _respond(cl, sysm, 3600.0, np.array([6 * 4 + 1, 6 * 4 + 2]))
+    a = float(orbit_semi_major(x[0], x[1]))
+    r = T.run_fast(red, np.zeros(red.n_states), 0.3, T.Speed.rpm(3600), T.Flags.of_model("linear"),
+                   2e-5, 1e-4)  # fmt: skip
+    assert T.steady_amplitude(r, 5, 5 / 60) == pytest.approx(a, rel=1e-2)
+
+
+def test_fast_path_equals_reference_path_linear_unbalance(homb):
+    _, _, full, red = homb
+    sp = T.Speed.rpm(3600)
+    fl = T.Flags.of_model("linear")
+    rf = T.run_fast(red, np.zeros(red.n_states), 0.06, sp, fl, 2e-5, 1e-4)
+    rr = T.run_reference(full, np.zeros(full.n_states), 0.06, sp, fl, 1e-4, rtol=1e-6)
+    assert rr.ok
+    for k in (5, 19):
+        assert np.abs(rf.node(k)).max() == pytest.approx(np.abs(rr.node(k)).max(), rel=1e-2)
+        assert T.steady_amplitude(rf, k, 2 / 60) == pytest.approx(
+            T.steady_amplitude(rr, k, 2 / 60), rel=1e-2
+        )
+    assert np.abs(rf.current).max() == pytest.approx(np.abs(rr.current).max(), rel=1e-2)
+
+
+def test_fast_path_equals_reference_path_nonlinear_levitation(heavy):
+    """§ 4.4 heavy rotor (no gravity) lifted from −2.5e-4 m with circuit forces, amplifier
+    limits and catchers: maximum displacement and peak current within 1 %."""
+    _, full, red = heavy
+    sp = T.Speed.rpm(0)
+    fl = T.Flags.of_model("nonlinear")
+    t_end = 0.02
+    rf = T.run_fast(red, T.rigid_offset_state(red, 0, -2.5e-4), t_end, sp, fl, 1e-5, 1e-4)
+    rr = T.run_reference(full, T.rigid_offset_state(full, 0, -2.5e-4), t_end, sp, fl, 1e-4)
+    assert rf.ok and rr.ok
+    for k in (7, 21):
+        zf, zr = rf.node(k)[1], rr.node(k)[1]
+        assert np.abs(zf).max() == pytest.approx(np.abs(zr).max(), rel=1e-2)
+        assert np.abs(zf - zr).max() <= 1e-2 * np.abs(zr).max()
+    assert np.abs(rf.current).max() == pytest.approx(np.abs(rr.current).max(), rel=1e-2)
+    assert rf.max_flux_density() == pytest.approx(rr.max_flux_density(), rel=1e-2)
+
+
+def test_small_signal_nonlinear_equals_linear(heavy):
+    """A 1 µm lift: the nonlinear run (circuits, limits, catchers) equals the linear one
+    to 1e-3 of its amplitude (the force nonlinearity is second order in the offset)."""
+    _, _, red = heavy
+    x0 = T.rigid_offset_state(red, 0, -1e-6)
+    sp = T.Speed.rpm(0)
+    rn = T.run_fast(red, x0, 0.02, sp, T.Flags.of_model("nonlinear"), 1e-5, 1e-4)
+    rl = T.run_fast(red, x0, 0.02, sp, T.Flags.of_model("linear"), 1e-5, 1e-4)
+    assert np.abs(rn.node(7) - rl.node(7)).max() <= 1e-3 * np.abs(rl.node(7)).max()
+    assert np.abs(rn.current - rl.current).max() <= 1e-3 * np.abs(rl.current).max()
+
+
+def test_fast_path_converges_at_second_order():
+    """ETD2 on the nonlinear unbalance transient of the HOMB rotor (circuit forces,
+    gravity, from the static equilibrium; smooth right-hand side): the error against
+    h/16 falls by 4 per halving of h (measured orders 2.01, 1.99, 2.00).  A levitation
+    kick is not in the asymptotic range at these steps: its inputs change on the 10 µs
+    time scale of the electronics."""
+    sysm = _system("homb_rotor", gravity_m_per_s2=9.80665)
+    red = reduce_plant(build_plant(sysm), 1e4)
+    fl = T.Flags(forces=True, amplifier_limits=False, catchers=False)
+    x0, ok = T.static_equilibrium(red, fl, 3600.0)
+    assert ok
+    sp = T.Speed.rpm(3600)
+    hs = [8e-5, 4e-5, 2e-5, 1e-5]
+    ref = T.run_fast(red, x0, 0.02, sp, fl, hs[-1] / 16, hs[0])
+    errs = [np.abs(T.run_fast(red, x0, 0.02, sp, fl, h, hs[0]).node(5) - ref.node(5)).max()
+            for h in hs]  # fmt: skip
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(orders - 2.0) < 0.15), orders
+
+
+def test_rotor_dropped_with_bearings_off_rests_on_the_catchers():
+    sysm = _system("homb_rotor")
+    plant = reduce_plant(build_plant(sysm, bearings_on=False), 1e4)
+    r = T.run_fast(plant, np.zeros(plant.n_states), 0.3, T.Speed.rpm(0),
+                   T.Flags.of_model("nonlinear"), 1e-5, 1e-4)  # fmt: skip
+    assert r.ok
+    weight = sysm.rotor.mass * 9.80665
+    fz = r.catcher_force[:, 1, -1].sum()
+    assert fz == pytest.approx(weight, rel=5e-3)
+    for k in r.catcher_nodes:
+        assert r.node(k)[1, -1] < -2.5e-4  # resting in contact, below the clearance
+
+
+def test_amplifier_limits_hold_and_removing_them_gives_the_linear_run(heavy):
+    _, _, red = heavy
+    x0 = T.rigid_offset_state(red, 0, -2.5e-4)
+    sp = T.Speed.rpm(0)
+    lim = T.run_fast(red, x0, 0.02, sp, T.Flags(False, True, False), 1e-5, 1e-5)
+    vs = red.voltage_limit[0]
+    assert np.abs(lim.voltage).max() <= vs * (1 + 1e-12)
+    assert np.abs(lim.current).max() <= red.current_limit[0] * (1 + 1e-12)
+    from dataclasses import replace
+
+    tight = replace(red, voltage_limit=np.full(4, 2.0), current_limit=np.full(4, 0.2))
+    r2 = T.run_fast(tight, x0, 0.02, sp, T.Flags(False, True, False), 1e-5, 1e-5)
+    assert np.abs(r2.voltage).max() <= 2.0 * (1 + 1e-12)
+    assert np.abs(r2.current).max() <= 0.2 * (1 + 1e-12)
+    assert np.abs(r2.voltage).max() == pytest.approx(2.0)
+    free = replace(red, voltage_limit=np.full(4, np.inf), current_limit=np.full(4, np.inf))
+    r3 = T.run_fast(free, x0, 0.02, sp, T.Flags(False, True, False), 1e-5, 1e-5)
+    rl = T.run_fast(red, x0, 0.02, sp, T.Flags.of_model("linear"), 1e-5, 1e-5)
+    np.testing.assert_allclose(r3.displacement, rl.displacement, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(r3.current, rl.current, rtol=0, atol=1e-12)
+
+
+_TWIN = r"""
+import json, sys, numpy as np, ambopt
+from ambopt.analysis import transient as T
+from ambopt.analysis.transient_plant import build_plant, reduce_plant
+cfg = ambopt.load_config(ambopt.example_path("heavy_rotor_hemb"))
+d = cfg.model_dump(); d["transient"] = {"gravity_m_per_s2": 0.0}
+s = ambopt.build_system(type(cfg).model_validate(d))
+p = reduce_plant(build_plant(s), 1e4)
+r = T.run_fast(p, T.rigid_offset_state(p, 0, -2.5e-4), 0.002, T.Speed.rpm(0),
+               T.Flags.of_model("nonlinear"), 1e-5, 1e-4)
+print(json.dumps({"z": r.node(7)[1].tolist(), "i": r.current.ravel().tolist(),
+                  "b": r.flux_density[0].ravel().tolist()}))
+"""
+
+
+def test_interpreted_twin_equals_the_compiled_kernel():
+    out = {}
+    for jit in ("0", "1"):
+        env = {**os.environ, "NUMBA_DISABLE_JIT": jit}
+        p = subprocess.run([sys.executable, "-c", _TWIN], env=env, capture_output=True,
+                           text=True, check=True)  # fmt: skip
+        out[jit] = json.loads(p.stdout.strip().splitlines()[-1])
+    for k in ("z", "i", "b"):
+        np.testing.assert_allclose(out["0"][k], out["1"][k], rtol=1e-10, atol=1e-16)
+
+
+def test_results_sections_and_plots(tmp_path):
+    from ambopt.cli import main
+
+    assert main(["analyze", str(ambopt.example_path("homb_rotor")), "--out",
+                 str(tmp_path)]) == 0  # fmt: skip
+    d = json.loads((tmp_path / "results.json").read_text())
+    for key in ("success", "final_position_m", "max_current_A", "max_voltage_V",
+                "max_flux_density_T", "current_saturated", "voltage_saturated",
+                "flux_saturated"):  # fmt: skip
+        assert key in d["levitation"]
+    for key in ("speed_rpm", "max_displacement_m", "steady_amplitude_m", "max_current_A",
+                "max_voltage_V", "max_flux_density_T", "clearance_ratio", "zone"):  # fmt: skip
+        assert key in d["unbalance_transient"]
+    assert d["unbalance_transient"]["zone"] in "ABCD"
+    assert d["levitation"]["max_voltage_V"] <= 220.0 + 1e-9
+    for f in ("levitation.png", "unbalance_transient.png", "levitation_channels.png"):
+        assert (tmp_path / f).stat().st_size > 1000
