@@ -67,7 +67,7 @@ def analyze(config: SystemConfig | str | Path) -> AnalysisResults:
     if tr is not None and cl is not None:
         from .analysis import transient as trn
 
-        plant = trn._plants(system, tr.method)
+        plant = trn.plant_for(system, tr.method)
         if tr.levitation is None or tr.levitation.enabled:
             lev = trn.levitation(system, plant)
         if cfg.unbalances and (tr.unbalance is None or tr.unbalance.enabled):

@@ -544,42 +544,46 @@ def etd2(
     fcat = np.zeros(3 * ncat)
     x = x0.copy()
     xn = np.zeros(n)
-    st = inputs(
-        t0,
-        0,
-        x,
-        u,
-        CY,
-        DY,
-        Y,
-        r,
-        nch,
-        ncat,
-        nunb,
-        circ,
-        amps,
-        cats,
-        unb,
-        speed,
-        runout,
-        noise,
-        gyro_lo,
-        gyro_n,
-        om_ref,
-        flags,
-        U,
-        phi,
-        dphi,
-        force,
-        volt,
-        bgap,
-        fcat,
-    )
-    for j in range(nu):
-        u_prev[j] = u[j]
     k_rec = 0
-    status = st
+    status = OK
     for step in range(n_steps + 1):
+        # u_n at (t_n, x_n); u_prev holds u_{n−1} (u_0 on the first step: ETD1 start)
+        st = inputs(
+            t0 + step * h,
+            step,
+            x,
+            u,
+            CY,
+            DY,
+            Y,
+            r,
+            nch,
+            ncat,
+            nunb,
+            circ,
+            amps,
+            cats,
+            unb,
+            speed,
+            runout,
+            noise,
+            gyro_lo,
+            gyro_n,
+            om_ref,
+            flags,
+            U,
+            phi,
+            dphi,
+            force,
+            volt,
+            bgap,
+            fcat,
+        )
+        if step == 0:
+            for j in range(nu):
+                u_prev[j] = u[j]
+        if st != OK:
+            status = st
         if step % stride == 0 and k_rec < n_rec:
             t_rec[k_rec] = t0 + step * h
             for j in range(rec_rows.shape[0]):
@@ -619,35 +623,4 @@ def etd2(
             break
         for j in range(nu):
             u_prev[j] = u[j]
-        status = inputs(
-            t0 + (step + 1) * h,
-            step + 1,
-            x,
-            u,
-            CY,
-            DY,
-            Y,
-            r,
-            nch,
-            ncat,
-            nunb,
-            circ,
-            amps,
-            cats,
-            unb,
-            speed,
-            runout,
-            noise,
-            gyro_lo,
-            gyro_n,
-            om_ref,
-            flags,
-            U,
-            phi,
-            dphi,
-            force,
-            volt,
-            bgap,
-            fcat,
-        )
     return status, k_rec, t_rec, d_rec, i_rec, v_rec, f_rec, b_rec, c_rec, x

@@ -36,9 +36,11 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from ..catcher import contact_force
+from ..config.schema import LevitationConfig, TransientConfig, UnbalanceTransientConfig
 from ..standards import iso14839_2_zone
 from . import _kernels as K
-from .transient_plant import TransientPlant
+from .transient_plant import TransientPlant, build_plant, reduce_plant
+from .waterfall import waterfall
 
 __all__ = [
     "Flags",
@@ -46,6 +48,7 @@ __all__ = [
     "TransientResult",
     "etd_matrices",
     "levitation_metrics",
+    "plant_for",
     "rigid_offset_state",
     "run_fast",
     "run_reference",
@@ -611,19 +614,15 @@ class TransientStudy:
     linear: TransientResult | None = None  # the linear counterpart, when compared
 
 
-def _plants(system, method: str, bearings_on: bool = True):
-    from .transient_plant import build_plant, reduce_plant
-
-    tr = system.config.transient
+def plant_for(system, method: str, bearings_on: bool = True) -> TransientPlant:
+    """The plant a path integrates: full for ``reference``, reduced for ``fast``."""
     full = build_plant(system, bearings_on=bearings_on)
     if method == "fast":
-        return reduce_plant(full, tr.max_mode_frequency_hz if tr else 1e4)
+        return reduce_plant(full, _settings(system).max_mode_frequency_hz)
     return full
 
 
-def _settings(system):
-    from ..config.schema import TransientConfig
-
+def _settings(system) -> TransientConfig:
     return system.config.transient or TransientConfig()
 
 
@@ -646,11 +645,9 @@ def min_clearance(system) -> float:
 def levitation(system, plant: TransientPlant | None = None) -> TransientStudy:
     """Lift-off from the catchers (``transient.levitation``), with its linear counterpart
     when ``compare_linear``."""
-    from ..config.schema import LevitationConfig
-
     tr = _settings(system)
     lv = tr.levitation or LevitationConfig()
-    plant = plant if plant is not None else _plants(system, tr.method)
+    plant = plant if plant is not None else plant_for(system, tr.method)
     clr = min_clearance(system)
     y0, z0 = lv.initial_position_m if lv.initial_position_m is not None else (0.0, -clr)
     x0 = rigid_offset_state(plant, y0, z0)
@@ -678,14 +675,12 @@ def settle_time(plant: TransientPlant, speed_rpm: float) -> float:
 
 def unbalance_transient(system, plant: TransientPlant | None = None) -> TransientStudy:
     """Unbalance transient from the static equilibrium (``transient.unbalance``)."""
-    from ..config.schema import UnbalanceTransientConfig
-
     tr = _settings(system)
     ut = tr.unbalance or UnbalanceTransientConfig()
     rpm = ut.speed_rpm if ut.speed_rpm is not None else system.config.operating.speed_rpm
     if rpm <= 0:
         raise ValueError("transient.unbalance.speed_rpm: need a speed > 0 (or operating.speed_rpm)")
-    plant = plant if plant is not None else _plants(system, tr.method)
+    plant = plant if plant is not None else plant_for(system, tr.method)
     flags = Flags.of_model(tr.model)
     x0, converged = static_equilibrium(plant, flags, rpm)
     window = ut.steady_revolutions * 60.0 / rpm
@@ -707,13 +702,11 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
 
 def run_up(system, plant: TransientPlant | None = None):
     """Speed ramp of ``transient.run_up`` and its waterfall (FFT spectra against speed)."""
-    from .waterfall import waterfall
-
     tr = _settings(system)
     ru = tr.run_up
     if ru is None:
         raise ValueError("transient.run_up is not configured")
-    plant = plant if plant is not None else _plants(system, tr.method)
+    plant = plant if plant is not None else plant_for(system, tr.method)
     flags = Flags.of_model(tr.model)
     x0, _ = static_equilibrium(plant, flags, ru.start_rpm)
     sp = Speed.ramp(ru.start_rpm, ru.end_rpm, ru.duration_s)

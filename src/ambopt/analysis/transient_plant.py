@@ -36,7 +36,7 @@ bearing, catcher or unbalance force acts on them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.linalg as sla
@@ -545,17 +545,15 @@ def reduce_plant(plant: TransientPlant, max_frequency_hz: float) -> TransientPla
     T[2 * n :, 2 * r :] = np.eye(ne)
     P[2 * r :, 2 * n :] = np.eye(ne)
     A1r = P @ plant.A1 @ T
-    return TransientPlant(
-        **{
-            **plant.__dict__,
-            "A0": P @ plant.A0 @ T,
-            "A1": A1r,
-            "B": P @ plant.B,
-            "Bgyro": A1r[:, r : 2 * r].copy(),
-            "gyro_lo": r,
-            "CY": plant.CY @ T,
-            "amp_index": plant.amp_index - 2 * n + 2 * r,
-            "basis": Psi,
-            "mass": M,
-        }
+    return replace(
+        plant,
+        A0=P @ plant.A0 @ T,
+        A1=A1r,
+        B=P @ plant.B,
+        Bgyro=A1r[:, r : 2 * r].copy(),
+        gyro_lo=r,
+        CY=plant.CY @ T,
+        amp_index=plant.amp_index - 2 * n + 2 * r,
+        basis=Psi,
+        mass=M,
     )
