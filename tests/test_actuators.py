@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 import ambopt
+from ambopt.conventions import REFERENCE
 from ambopt.actuators import (
     MU0,
     FroehlichBH,
@@ -287,7 +288,7 @@ def _hetero_geom(**over):
 
 def test_heteropolar_mass_and_resistance_by_hand():
     g = _hetero_geom()
-    N = 180
+    N = 90  # turns of each pole coil
     lp = 0.002 / 0.025  # 0.08 m
     rp = 0.0755
     tc = rp * math.tan(math.pi / 8) - 0.0125
@@ -295,12 +296,34 @@ def test_heteropolar_mass_and_resistance_by_hand():
     aw = math.pi * 0.00129**2 / 4
     pole = quad(lambda t: math.sqrt(0.11**2 - t**2) - math.sqrt(rp**2 - t**2), -0.0125, 0.0125)[0]
     stator = 7770 * lp * (math.pi * (0.14**2 - 0.11**2) + 8 * pole)
-    coils = 8 * 8910 * (N / 2) * aw * lturn
+    coils = 8 * 8910 * N * aw * lturn
     assert g.stator_mass() == pytest.approx(stator, rel=1e-10)
     assert g.coil_mass(N) == pytest.approx(coils, rel=1e-12)
-    assert g.loop_resistance(N) == pytest.approx(1.68e-8 * N * lturn / aw, rel=1e-12)
-    assert g.coil_length(N) == pytest.approx((N / 2) * aw / 0.85 / tc, rel=1e-12)
+    assert g.loop_resistance(N) == pytest.approx(1.68e-8 * 2 * N * lturn / aw, rel=1e-12)
+    assert g.coil_length(N) == pytest.approx(N * aw / 0.85 / tc, rel=1e-12)
     assert all(c.satisfied for c in g.constraints(N))
+
+
+def test_heteropolar_reference_readings_by_hand():
+    """The reference's readings of eqs. 157-159: the pole as rectangle plus the root
+    segment minus the tip segment, and A_c = N eta A_w (so coil mass eta^2 rho N A_w l)."""
+    g = _hetero_geom(conventions=REFERENCE)
+    N = 90
+    lp, rp, rc, w = 0.08, 0.0755, 0.11, 0.025
+    tc = rp * math.tan(math.pi / 8) - w / 2
+    lturn = 2 * (lp + w + 2 * tc)
+    aw = math.pi * 0.00129**2 / 4
+
+    def seg(r):
+        th = 2 * math.asin(w / (2 * r))
+        return 0.5 * th * r**2 - 0.5 * w * math.sqrt(r**2 - (w / 2) ** 2)
+
+    pole = w * (rc - rp) + seg(rc) - seg(rp)
+    assert g.stator_area == pytest.approx(math.pi * (0.14**2 - rc**2) + 8 * pole, rel=1e-12)
+    ac = N * 0.85 * aw
+    assert g.coil_area(N) == pytest.approx(ac, rel=1e-12)
+    vc = 2 * tc * (ac / tc) * (w + 2 * tc + lp)  # eq. 159
+    assert g.coil_mass(N) == pytest.approx(8 * 0.85 * 8910 * vc, rel=1e-12)  # eq. 158
 
 
 def test_heteropolar_feasibility_flags():
@@ -402,21 +425,16 @@ TABLE10 = {
 def test_heteropolar_mass_against_reference_table11(point):
     """Published actuator masses of the ch. 9 designs (air gap 0.5 mm, Table 6 constants).
 
-    ambopt winds N/2 turns on each pole of a loop (loop MMF = N·I as in the force
-    equations) and reads the packing factor as copper fraction: 6–8 % below the
-    reference.  With the reference's own counting (N turns on each of the 8 poles and
-    A_c = N η A_w, so copper scales by 2 η²) the same stator model lands within 3 %.
+    N turns on each of the 8 pole coils (eq. 158).  With the reference's readings (A_c =
+    N η A_w of eq. 159, the pole area of eq. 157 as rectangle plus segments) the masses
+    land within 3 % (issue 12); the remainder is within what the missing data allow (air
+    gap, densities and the exact stator outline of its code).  Corrected (the copper is
+    the fraction η of the coil, so 1/η² more copper than the printed reading) they lie
+    3-6 % above the published values.
     """
     (_, N, Ag, Rr, wp, rc, rs), ref = TABLE10[point]
-    g = _hetero_geom(
-        rotor_radius=Rr,
-        pole_width=wp,
-        coil_space_radius=rc,
-        stator_outer_radius=rs,
-        journal_radius=0.0,
-        gap_area=Ag,
-    )
-    assert g.mass(N) == pytest.approx(ref, rel=0.09)
-    assert g.mass(N) < ref
-    as_reference = g.stator_mass() + 2 * 0.85**2 * g.coil_mass(N)
-    assert as_reference == pytest.approx(ref, rel=0.03)
+    geo = dict(rotor_radius=Rr, pole_width=wp, coil_space_radius=rc, stator_outer_radius=rs)
+    geo.update(journal_radius=0.0, gap_area=Ag)
+    assert _hetero_geom(**geo, conventions=REFERENCE).mass(N) == pytest.approx(ref, rel=0.03)
+    corrected = _hetero_geom(**geo).mass(N)
+    assert ref < corrected < 1.06 * ref

@@ -26,6 +26,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     from .report import render, write_results
 
     cfg = load_config(args.config)
+    _warn(cfg)
     out = Path(args.out or f"out/{cfg.name}")
     t0 = time.perf_counter()
     print(f"analyzing {cfg.name} ({cfg.n_nodes} nodes) ...", flush=True)
@@ -42,8 +43,16 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def _warn(cfg) -> None:
+    from .checks import warnings_of
+
+    for w in warnings_of(cfg):
+        print(f"warning: {w}", file=sys.stderr)
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
+    _warn(cfg)
     print(f"{args.config}: valid ({cfg.name}: {cfg.n_nodes} nodes, {len(cfg.bearings)} bearings)")
     return 0
 

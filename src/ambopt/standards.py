@@ -6,7 +6,9 @@ from __future__ import annotations
 import math
 
 __all__ = [
+    "BALANCE_GRADE_RANGE_MM_PER_S",
     "api617_required_separation_margin",
+    "balance_quality_grade",
     "iso14839_2_zone",
     "iso14839_3_zone",
     "separation_margin",
@@ -52,3 +54,22 @@ def api617_required_separation_margin(af: float, below_operating: bool) -> float
         return 0.0
     base = 17.0 * (1.0 - 1.0 / (af - 1.5))
     return base if below_operating else 10.0 + base
+
+
+# ISO 1940-1 balance quality grades a shipped or typed unbalance should fall within (mm/s)
+BALANCE_GRADE_RANGE_MM_PER_S = (0.4, 40.0)
+
+
+def balance_quality_grade(unbalance_kg_m: float, rotor_mass_kg: float, speed_rad_s: float) -> float:
+    """ISO 1940-1 balance quality grade G = e Ω, mm/s, with e = U / m the specific unbalance.
+
+    Parameters
+    ----------
+    unbalance_kg_m
+        Resultant unbalance U, kg·m (1 kg·mm = 1e-3 kg·m).
+    rotor_mass_kg
+        Rotor mass m, kg.
+    speed_rad_s
+        Operating speed Ω, rad/s.
+    """
+    return 1e3 * unbalance_kg_m / rotor_mass_kg * speed_rad_s

@@ -35,6 +35,15 @@ def curve_of(m: MagneticMaterial) -> BHCurve:
 
 
 def _heteropolar(b: HeteropolarBearing, cfg: SystemConfig) -> HeteropolarAMB:
+    conv = cfg.readings
+    if b.layout == "c_core":
+        # Table 3's C-core: N is the loop's turns (the MMF of eqs. 22-28), N/2 per coil
+        mmf_turns, coil_turns = float(b.turns), 0.5 * b.turns
+    else:
+        # Tables 9-10: N turns on each of the 8 pole coils (eq. 158); a loop threads
+        # both coils of its pole pair (2 N I) or, as eqs. 22-28 read, N I
+        coil_turns = float(b.turns)
+        mmf_turns = coil_turns * (2.0 if conv.heteropolar_loop_mmf == "two_coils" else 1.0)
     stator = curve_of(cfg.magnetic_materials[b.stator_material])
     rotor = curve_of(cfg.magnetic_materials[b.rotor_material])
     geom = None
@@ -53,6 +62,7 @@ def _heteropolar(b: HeteropolarBearing, cfg: SystemConfig) -> HeteropolarAMB:
             stator_density=g.stator_density_kg_per_m3,
             coil_density=g.coil_density_kg_per_m3,
             copper_resistivity=g.copper_resistivity_ohm_m,
+            conventions=conv,
         )
         iron = geom.iron_paths(stator, rotor)
     else:
@@ -62,20 +72,23 @@ def _heteropolar(b: HeteropolarBearing, cfg: SystemConfig) -> HeteropolarAMB:
             IronSegment(b.rotor_path_m, b.rotor_area_m2 or b.gap_area_m2, rotor),
         )
     return HeteropolarAMB(
-        turns=b.turns,
+        turns=mmf_turns,
         bias_current=b.bias_current_A,
         air_gap=b.air_gap_m,
         gap_area=b.gap_area_m2,
         iron=iron,
-        flux_derate=b.flux_derate,
+        flux_derate=conv.flux_derate if b.flux_derate is None else b.flux_derate,
         pole_angle=0.0 if b.layout == "c_core" else math.pi / 8,
         geometry=geom,
         resistance_override=b.coil_resistance_ohm,
         inductance_override=b.coil_inductance_H,
+        coil_turns=coil_turns,
+        inductance_model=conv.coil_inductance,
     )
 
 
 def _homopolar(b: HomopolarBearing, cfg: SystemConfig) -> HomopolarAMB:
+    conv = cfg.readings
     stator = curve_of(cfg.magnetic_materials[b.stator_material])
     rotor = curve_of(cfg.magnetic_materials[b.rotor_material])
     geom = None
@@ -105,6 +118,7 @@ def _homopolar(b: HomopolarBearing, cfg: SystemConfig) -> HomopolarAMB:
             max_outer_diameter=g.max_outer_diameter_m,
             max_length=g.max_length_m,
             rotor_flux_area=g.rotor_flux_area_m2,
+            conventions=conv,
         )
         paths = geom.iron_paths(stator, rotor)
     if b.pole_path_m is not None:
@@ -124,10 +138,11 @@ def _homopolar(b: HomopolarBearing, cfg: SystemConfig) -> HomopolarAMB:
         pole_iron=paths["pole"],
         rotor_iron=paths["rotor"],
         back_iron=paths["back_iron"],
-        flux_derate=b.flux_derate,
+        flux_derate=conv.flux_derate if b.flux_derate is None else b.flux_derate,
         geometry=geom,
         resistance_override=b.coil_resistance_ohm,
         inductance_override=b.coil_inductance_H,
+        inductance_model=conv.coil_inductance,
     )
 
 

@@ -11,10 +11,15 @@ length under the bearing L_r = (2 l_p + t_c)/(1 − γ_a) (eq. 2).
 
 Coil cross-section: the copper of N_coil turns of wire diameter d_w fills the
 fraction η (packing factor) of it, A_c = N_coil π d_w²/4 / η.  (The reference
-writes A_c = N η π (d_w/2)², which would make the coil smaller than its copper.)
+writes A_c = N η π (d_w/2)², which would make the coil smaller than its copper;
+``Conventions.coil_area = "copper_times_packing"`` selects that reading.)
 The mean turn runs around the pole at half the coil thickness:
-l_turn = 2 (l_p + w_p + 2 t_c) (eq. 137), so copper mass ρ_c N_coil A_w l_turn
-equals the reference's η ρ_c V_c with V_c from eq. 131/159.
+l_turn = 2 (l_p + w_p + 2 t_c) (eq. 137); the coil mass is η ρ_c A_c l_turn per coil
+(the reference's η ρ_c V_c with V_c from eqs. 131/159), which is the copper
+ρ_c N_coil A_w l_turn with the corrected A_c.
+
+Turns: N is the number of turns of each pole coil, for both stator types, as the
+reference's mass equations (130, 158) and its design-variable tables count them.
 
 Every feasibility condition is reported as a :class:`Constraint` whose
 ``violation`` is positive when it is violated, in the unit of its quantity.
@@ -25,7 +30,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .bh import BHCurve
+from ..conventions import CORRECTED, Conventions
+from .bh import MU0, BHCurve
 from .circuit import IronSegment
 
 __all__ = ["Constraint", "HeteropolarGeometry", "HomopolarGeometry", "pole_face_area"]
@@ -82,6 +88,12 @@ def pole_face_area(r_tip: float, r_root: float, width: float) -> float:
     return _strip_integral(r_root, width) - _strip_integral(r_tip, width)
 
 
+def _segment(r: float, w: float) -> float:
+    """Circular segment of radius r cut off by a chord of length w, ½ r² θ − ½ w √(r² − w²/4)."""
+    h = min(w / 2, r)
+    return r * r * math.asin(h / r) - h * math.sqrt(max(r * r - h * h, 0.0))
+
+
 def _wire_area(d: float) -> float:
     return math.pi * d * d / 4
 
@@ -98,6 +110,10 @@ class _PoleCoil:
     pole_length: float
     wire_diameter: float
     packing_factor: float
+    coil_density: float
+    copper_resistivity: float
+    gap_area: float
+    conventions: Conventions
 
     @property
     def pole_tip_radius(self) -> float:
@@ -109,17 +125,33 @@ class _PoleCoil:
         """t_c = r_p tan(π/n_p) − w_p/2 (eqs. 1, 147, 160), m."""
         return self.pole_tip_radius * math.tan(math.pi / self.n_poles) - self.pole_width / 2
 
-    def coil_turns(self, turns: float) -> float:  # pragma: no cover - overridden
-        raise NotImplementedError
-
     def coil_area(self, turns: float) -> float:
-        """Cross-section of one pole coil, N_c π d_w²/4 / η, m²."""
-        return self.coil_turns(turns) * _wire_area(self.wire_diameter) / self.packing_factor
+        """Cross-section of one pole coil of N turns, m²: N π d_w²/4 / η (corrected) or
+        N η π d_w²/4 (eqs. 131/159 as printed, ``coil_area = "copper_times_packing"``)."""
+        copper = turns * _wire_area(self.wire_diameter)
+        if self.conventions.coil_area == "copper_times_packing":
+            return copper * self.packing_factor
+        return copper / self.packing_factor
+
+    def one_coil_mass(self, turns: float) -> float:
+        """η ρ_c A_c l_turn of one pole coil of N turns, kg."""
+        return self.packing_factor * self.coil_density * self.coil_area(turns) * self.turn_length
+
+    def coil_resistance(self, turns: float) -> float:
+        """Resistance of one pole coil of N turns, ρ_cu N l_turn / A_w (eq. 136), Ω."""
+        return (
+            self.copper_resistivity * turns * self.turn_length / _wire_area(self.wire_diameter)
+        )
 
     def coil_length(self, turns: float) -> float:
         """Radial length of a pole coil, l_c = A_c / t_c, m (inf if t_c ≤ 0)."""
         tc = self.coil_thickness
         return self.coil_area(turns) / tc if tc > 0 else math.inf
+
+    def eq40_inductance(self, turns: float) -> float:
+        """Coil inductance of the reference's eq. 40, μ₀ N² A_g / l_c, H (inf without room)."""
+        lc = self.coil_length(turns)
+        return MU0 * turns**2 * self.gap_area / lc if 0 < lc < math.inf else math.inf
 
     @property
     def coil_length_max(self) -> float:
@@ -170,44 +202,44 @@ class HeteropolarGeometry(_PoleCoil):
     coil_density: float
     copper_resistivity: float
     n_poles: int = 8
+    conventions: Conventions = CORRECTED
 
     @property
     def pole_length(self) -> float:
         """Axial length of the poles (bearing length) l_p = A_g / w_p, m."""
         return self.gap_area / self.pole_width
 
-    def coil_turns(self, turns_per_loop: float) -> float:
-        """Turns of one pole coil: a loop's N turns split over its two poles."""
-        return 0.5 * turns_per_loop
-
     @property
     def stator_area(self) -> float:
-        """Lamination area of the stator: yoke ring plus n_p poles (corrected eq. 157), m²."""
+        """Lamination area of the stator: yoke ring plus n_p poles (eq. 157), m².
+
+        The pole is the strip between the tip and root circles (``pole_area =
+        "exact"``) or the printed rectangle plus the root segment minus the tip
+        segment (``"segments"``).
+        """
         ring = math.pi * (self.stator_outer_radius**2 - self.coil_space_radius**2)
-        poles = pole_face_area(self.pole_tip_radius, self.coil_space_radius, self.pole_width)
+        rp, rc, w = self.pole_tip_radius, self.coil_space_radius, self.pole_width
+        if self.conventions.pole_area == "segments":
+            poles = w * (rc - rp) + _segment(rc, w) - _segment(rp, w)
+        else:
+            poles = pole_face_area(rp, rc, w)
         return ring + self.n_poles * poles
 
     def stator_mass(self) -> float:
         """ρ_s A_s l_p (eq. 156), kg."""
         return self.stator_density * self.stator_area * self.pole_length
 
-    def coil_mass(self, turns_per_loop: float) -> float:
-        """Copper of all n_p coils, kg (eqs. 158–159 with the packing factor as above)."""
-        per_coil = 0.5 * turns_per_loop * _wire_area(self.wire_diameter) * self.turn_length
-        return self.n_poles * self.coil_density * per_coil
+    def coil_mass(self, turns: float) -> float:
+        """All n_p coils of N turns each, 8 η ρ_c V_c (eqs. 158–159), kg."""
+        return self.n_poles * self.one_coil_mass(turns)
 
-    def mass(self, turns_per_loop: float) -> float:
+    def mass(self, turns: float) -> float:
         """Actuator mass, stator plus coils (eq. 161), kg."""
-        return self.stator_mass() + self.coil_mass(turns_per_loop)
+        return self.stator_mass() + self.coil_mass(turns)
 
-    def loop_resistance(self, turns_per_loop: float) -> float:
-        """Resistance of one loop's N turns, ρ_cu N l_turn / A_w (eq. 136), Ω."""
-        return (
-            self.copper_resistivity
-            * turns_per_loop
-            * self.turn_length
-            / _wire_area(self.wire_diameter)
-        )
+    def loop_resistance(self, turns: float) -> float:
+        """Resistance of one loop: its two pole coils of N turns in series, Ω."""
+        return 2 * self.coil_resistance(turns)
 
     def iron_paths(self, stator: BHCurve, rotor: BHCurve) -> tuple[IronSegment, ...]:
         """Iron of one loop: two poles, the stator yoke arc between them, the rotor arc.
@@ -283,6 +315,7 @@ class HomopolarGeometry(_PoleCoil):
     max_length: float | None = None
     rotor_flux_area: float | None = None
     n_poles: int = 4
+    conventions: Conventions = CORRECTED
 
     @property
     def pole_width(self) -> float:
@@ -293,10 +326,6 @@ class HomopolarGeometry(_PoleCoil):
     def stator_radius(self) -> float:
         """r_s = (r_s/r_c) · r_c, m."""
         return self.stator_radius_ratio * self.coil_space_radius
-
-    def coil_turns(self, turns: float) -> float:
-        """Turns of one pole coil (N per pole)."""
-        return turns
 
     @property
     def bearing_length(self) -> float:
@@ -316,32 +345,30 @@ class HomopolarGeometry(_PoleCoil):
         return 2 * self.magnet_area / den if den > 0 else math.inf
 
     def stator_mass(self) -> float:
-        """Both stator planes: ρ_s [π (r_s² − r_c²) l_p + 4 A_p (r_c − r_p)] each (eq. 129), kg.
+        """Stator planes: ρ_s [π (r_s² − r_c²) l_p + 4 A_p (r_c − r_p)] each (eq. 129), kg.
 
-        Eq. 129 gives one plane; the actuator has two (A with coils, B without).
+        Eq. 129 gives one plane; the actuator has two (A with coils, B without), and
+        ``homopolar_stator_planes = 1`` selects the printed one.
         """
         one = math.pi * (self.stator_radius**2 - self.coil_space_radius**2) * self.pole_length
         one += self.n_poles * self.gap_area * max(self.coil_space_radius - self.pole_tip_radius, 0)
-        return 2 * self.stator_density * one
+        return self.conventions.homopolar_stator_planes * self.stator_density * one
 
     def coil_mass(self, turns: float) -> float:
-        """Copper of the four coils of stator A (eq. 130), kg."""
-        return (
-            self.n_poles
-            * self.coil_density
-            * turns
-            * _wire_area(self.wire_diameter)
-            * (self.turn_length)
-        )
+        """The four coils of stator A, 4 η ρ_c V_c (eqs. 130–131), kg."""
+        return self.n_poles * self.one_coil_mass(turns)
 
     def magnet_mass(self) -> float:
         """8 ρ_pm A_m L_m (eq. 132), kg."""
         return 8 * self.magnet_density * self.magnet_area * self.magnet_length
 
     def back_iron_mass(self) -> float:
-        """ρ_bi π L_r ((r_s + t_bi)² − r_s²) (eq. 133 with its missing π), kg."""
+        """ρ_bi π L_r ((r_s + t_bi)² − r_s²) (eq. 133 with its missing π; without it
+        for ``back_iron = "as_printed"``), kg."""
         rs, t = self.stator_radius, self.back_iron_thickness
-        return self.back_iron_density * math.pi * self.bearing_length * ((rs + t) ** 2 - rs**2)
+        ring = self.bearing_length * ((rs + t) ** 2 - rs**2)
+        factor = 1.0 if self.conventions.back_iron == "as_printed" else math.pi
+        return self.back_iron_density * factor * ring
 
     def mass(self, turns: float) -> float:
         """Total actuator mass (eq. 127), kg."""
@@ -351,9 +378,7 @@ class HomopolarGeometry(_PoleCoil):
 
     def axis_resistance(self, turns: float) -> float:
         """Resistance of one axis's two coils in series, 2 ρ_cu N l_turn / A_w, Ω."""
-        return (
-            2 * self.copper_resistivity * turns * self.turn_length / _wire_area(self.wire_diameter)
-        )
+        return 2 * self.coil_resistance(turns)
 
     def iron_paths(self, stator: BHCurve, rotor: BHCurve) -> dict[str, tuple[IronSegment, ...]]:
         """Iron of the circuit: each pole (r_c − r_p, A_g), the rotor between the planes

@@ -53,8 +53,10 @@ class HeteropolarState:
 class HeteropolarAMB:
     """Heteropolar actuator model (SI units throughout).
 
-    ``turns`` is the number of turns around one flux loop (MMF = N·I, as in eq. 22);
-    with geometry the loop's two pole coils have N/2 turns each.
+    ``turns`` is the MMF turns of one flux loop (MMF = turns · I, as in eq. 22);
+    ``coil_turns`` the turns of each of the loop's two pole coils (default turns/2,
+    two coils in series; the reference's 8-pole reading has both equal to N).
+    ``inductance_model`` is ``"circuit"`` (N dφ/di) or ``"eq40"`` (μ₀ N² A_g / l_c).
     """
 
     turns: float
@@ -67,6 +69,13 @@ class HeteropolarAMB:
     geometry: HeteropolarGeometry | None = None
     resistance_override: float | None = None
     inductance_override: float | None = None
+    coil_turns: float | None = None
+    inductance_model: str = "circuit"
+
+    @property
+    def pole_coil_turns(self) -> float:
+        """Turns of one pole coil."""
+        return 0.5 * self.turns if self.coil_turns is None else self.coil_turns
 
     @property
     def c(self) -> float:
@@ -161,12 +170,12 @@ class HeteropolarAMB:
     # --- coil ---------------------------------------------------------------------------
     @property
     def coil_resistance(self) -> float | None:
-        """Resistance of one loop's winding (N turns), Ω."""
+        """Resistance of one loop's winding (its two pole coils in series), Ω."""
         if self.resistance_override is not None:
             return self.resistance_override
         if self.geometry is None:
             return None
-        return self.geometry.loop_resistance(self.turns)
+        return self.geometry.loop_resistance(self.pole_coil_turns)
 
     @cached_property
     def coil_inductance(self) -> float:
@@ -176,6 +185,8 @@ class HeteropolarAMB:
         """
         if self.inductance_override is not None:
             return self.inductance_override
+        if self.inductance_model == "eq40" and self.geometry is not None:
+            return self.geometry.eq40_inductance(self.pole_coil_turns)
         di = 1e-6 * max(self.bias_current, 1.0)
         br_p = self._branch(0.0, self.bias_current + di)
         br_m = self._branch(0.0, self.bias_current - di)
@@ -187,11 +198,11 @@ class HeteropolarAMB:
     @property
     def mass(self) -> float | None:
         """Stator plus coils, kg (None without geometry)."""
-        return None if self.geometry is None else self.geometry.mass(self.turns)
+        return None if self.geometry is None else self.geometry.mass(self.pole_coil_turns)
 
     def constraints(self) -> list[Constraint]:
         """Geometric feasibility (eqs. 163–165, 167–168); empty without geometry."""
-        return [] if self.geometry is None else self.geometry.constraints(self.turns)
+        return [] if self.geometry is None else self.geometry.constraints(self.pole_coil_turns)
 
     def saturation_flux_density(self) -> float:
         """Flux density treated as the saturation limit, T (the iron's knee)."""

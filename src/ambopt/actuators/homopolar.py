@@ -57,7 +57,8 @@ class HomopolarState:
 
 @dataclass(frozen=True)
 class HomopolarAMB:
-    """Homopolar actuator model (SI). ``turns`` is the number of turns per pole coil."""
+    """Homopolar actuator model (SI). ``turns`` is the number of turns per pole coil;
+    ``inductance_model`` is ``"circuit"`` (N dφ/di) or ``"eq40"`` (μ₀ N² A_g / l_c)."""
 
     turns: float
     air_gap: float
@@ -73,6 +74,12 @@ class HomopolarAMB:
     geometry: HomopolarGeometry | None = None
     resistance_override: float | None = None
     inductance_override: float | None = None
+    inductance_model: str = "circuit"
+
+    @property
+    def pole_coil_turns(self) -> float:
+        """Turns of one pole coil."""
+        return self.turns
 
     @property
     def magnet_reluctance(self) -> float:
@@ -204,6 +211,8 @@ class HomopolarAMB:
         """Incremental inductance of one axis's two coils in series, H: N d(φ₁ − φ₃)/di."""
         if self.inductance_override is not None:
             return self.inductance_override
+        if self.inductance_model == "eq40" and self.geometry is not None:
+            return self.geometry.eq40_inductance(self.turns)
         di = 1e-4
         p = self.state(0.0, 0.0, di, 0.0).pole_flux
         m = self.state(0.0, 0.0, -di, 0.0).pole_flux

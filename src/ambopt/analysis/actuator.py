@@ -110,11 +110,11 @@ def _actuator_data(act: HeteropolarAMB | HomopolarAMB) -> tuple[LoadCapacity, di
             extra["geometry"] = {
                 "pole_width_m": g.pole_width,
                 "coil_thickness_m": g.coil_thickness,
-                "coil_length_m": g.coil_length(act.turns),
+                "coil_length_m": g.coil_length(act.pole_coil_turns),
                 "bearing_length_m": g.bearing_length,
                 "outer_diameter_m": g.outer_diameter,
                 "stator_mass_kg": g.stator_mass(),
-                "coil_mass_kg": g.coil_mass(act.turns),
+                "coil_mass_kg": g.coil_mass(act.pole_coil_turns),
                 "magnet_mass_kg": g.magnet_mass(),
                 "back_iron_mass_kg": g.back_iron_mass(),
             }
@@ -123,9 +123,9 @@ def _actuator_data(act: HeteropolarAMB | HomopolarAMB) -> tuple[LoadCapacity, di
         extra["geometry"] = {
             "pole_length_m": g.pole_length,
             "coil_thickness_m": g.coil_thickness,
-            "coil_length_m": g.coil_length(act.turns),
+            "coil_length_m": g.coil_length(act.pole_coil_turns),
             "stator_mass_kg": g.stator_mass(),
-            "coil_mass_kg": g.coil_mass(act.turns),
+            "coil_mass_kg": g.coil_mass(act.pole_coil_turns),
         }
     return load, extra
 

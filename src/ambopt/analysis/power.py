@@ -318,7 +318,7 @@ def sector_geometry(act) -> SectorGeometry:
         coil_space_radius=g.coil_space_radius,
         stator_outer_radius=outer,
         coil_thickness=g.coil_thickness,
-        coil_area=g.coil_area(act.turns),
+        coil_area=g.coil_area(act.pole_coil_turns),
         axial_length=g.pole_length,
     )
 

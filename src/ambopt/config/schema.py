@@ -24,6 +24,9 @@ from pydantic import (
     model_validator,
 )
 
+from ..conventions import Conventions
+from .conventions import ConventionsConfig
+
 __all__ = [
     "AnalysisConfig",
     "Bearing",
@@ -424,7 +427,10 @@ class _AMBBase(_Strict):
     turns: Annotated[int, Field(ge=1, le=100000)]
     air_gap_m: PositiveFloat
     gap_area_m2: PositiveFloat
-    flux_derate: Annotated[float, Field(gt=0, le=1)] = 1.0
+    flux_derate: Annotated[float, Field(gt=0, le=1)] | None = Field(
+        default=None,
+        description="d_B of eq. 24 (default: the conventions' flux_derate, 1.0 corrected)",
+    )
     stator_material: str
     rotor_material: str
     coil_resistance_ohm: PositiveFloat | None = None
@@ -850,6 +856,7 @@ class SystemConfig(_Strict):
 
     name: str = Field(min_length=1)
     description: str = ""
+    conventions: ConventionsConfig = ConventionsConfig()
     materials: dict[str, Material] = Field(min_length=1)
     magnetic_materials: dict[str, MagneticMaterial] = Field(default_factory=dict)
     rotor: RotorConfig
@@ -871,6 +878,11 @@ class SystemConfig(_Strict):
     transient: TransientConfig | None = None
     losses: LossesConfig | None = None
     thermal: ThermalConfig | None = None
+
+    @property
+    def readings(self) -> Conventions:
+        """The reference's conventions in force (preset plus overrides)."""
+        return self.conventions.resolve()
 
     @property
     def n_nodes(self) -> int:
