@@ -21,8 +21,8 @@ demo: $(STAMP)
 	@echo "Demo report: $(CURDIR)/out/demo/report.html (pareto.csv, plots, evaluations.sqlite)"
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks scripts
+	$(BIN)/ruff format --check src tests benchmarks scripts
 
 test: $(STAMP) lint
 	sh scripts/ensure_chromium.sh

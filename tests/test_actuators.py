@@ -11,7 +11,6 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 import ambopt
-from ambopt.conventions import REFERENCE
 from ambopt.actuators import (
     MU0,
     FroehlichBH,
@@ -25,6 +24,7 @@ from ambopt.actuators import (
     load_capacity,
     pole_face_area,
 )
+from ambopt.conventions import REFERENCE
 
 
 def table3(curve=None, layout_angle=0.0, d_b=1.0):
@@ -311,7 +311,6 @@ def test_heteropolar_reference_readings_by_hand():
     N = 90
     lp, rp, rc, w = 0.08, 0.0755, 0.11, 0.025
     tc = rp * math.tan(math.pi / 8) - w / 2
-    lturn = 2 * (lp + w + 2 * tc)
     aw = math.pi * 0.00129**2 / 4
 
     def seg(r):

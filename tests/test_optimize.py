@@ -216,10 +216,17 @@ def test_a_transient_that_stops_early_fails_its_stage(homb_problem):
     """A design whose static sag under gravity exceeds its air gap: the unbalance
     transient stops at t = 0 ("closed an air gap"); the design must fail there instead of
     scoring the zero amplitude of an empty record."""
-    _, ev = homb_problem
+    prob, ev = homb_problem
     # a design the first full study scored as feasible with zero vibration
     x = [0.034575, 0.000669577, 0.026028, 0.079514, 0.002084, 0.003354, 45.788121, 0.092971,
          13.678332, 0.215231]  # fmt: skip
+    # the § 8.1 levitation requirement stops it first: its rotor sinks, it never lifts
+    e = ev(x)
+    assert not e.feasible and e.reason == "levitation: violates levitation"
+    assert e.extra["results"]["levitation"]["lift_margin_m"] < -1e-4
+    # without that requirement, the unbalance transient must fail its stage
+    cons = [c for c in prob.constraints if c.name != "levitation"]
+    ev = Evaluator(prob.model_copy(update={"constraints": cons}), ev.base_path)
     e = ev(x)
     assert e.extra["results"]["unbalance_transient"]["status"] == "the rotor closed an air gap"
     assert not e.feasible and "unbalance transient stopped" in e.reason

@@ -65,3 +65,86 @@ def test_validate_prints_the_warning_and_still_exits_0(tmp_path):
     )
     assert run.returncode == 0
     assert "warning: unbalances" in run.stderr and "G0.00925" in run.stderr
+
+
+# ---------------------------------------------------------------- published actuator masses
+def _homb_point(point: str, conventions: str):
+    """The actuator of a Table 7 point, built through the ch. 8 problem's variable paths."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from reproduce_ch8 import TABLE7
+
+    from ambopt.actuators.build import build_actuator
+    from ambopt.optimize.evaluate import Evaluator
+    from ambopt.optimize.problem import load_problem
+
+    prob, base = load_problem(example_path("homb_opt_3600"))
+    prob = prob.model_copy(update={"overrides": {**prob.overrides, "conventions": conventions}})
+    cfg = Evaluator(prob, base).config([TABLE7[point][v.name] for v in prob.variables])
+    return build_actuator(cfg.bearings[0], cfg)
+
+
+@pytest.mark.parametrize(("point", "published_kg"), [("A", 3.81), ("B", 13.3)])
+def test_homopolar_masses_of_table8_with_the_reference_conventions(point, published_kg):
+    """Table 8: actuator mass 3.81 kg (A), 13.3 kg (B).  With the reference's readings
+    (one stator plane, eq. 133 without π, A_c = N η A_w) within 5 % (issue 12); the
+    rotor radius under the bearing (0.05 m) is not published."""
+    act = _homb_point(point, "reference")
+    assert act.mass == pytest.approx(published_kg, rel=0.05)
+    # the corrected model adds the second stator plane and the π of the back-iron ring
+    g = _homb_point(point, "corrected").geometry
+    assert g.stator_mass() == pytest.approx(2 * act.geometry.stator_mass(), rel=0.02)
+    assert g.back_iron_mass() == pytest.approx(3.141592653589793 * act.geometry.back_iron_mass())
+
+
+def _hemb_a(conventions: str):
+    from ambopt.actuators.build import build_actuator
+
+    cfg = load_config(example_path("hemb_design_a"), {"conventions": conventions})
+    return build_actuator(cfg.bearings[0], cfg)
+
+
+def test_heteropolar_masses_of_table11_through_the_config():
+    """Table 11 point A, 22.1 kg, with the reference's readings within 3 %."""
+    assert _hemb_a("reference").mass == pytest.approx(22.1, rel=0.03)
+
+
+def test_ohmic_loss_of_point_a_with_the_currents_of_fig97():
+    """Table 11: ohmic loss 242.0 W at point A; Fig. 97's steady coil currents +z 11.2 A,
+    −z 3.5 A, ±y 4.0 A.  Each of the 8 pole coils has N = 179 turns of 1.29 mm wire
+    (ρ = 1.68e-8 Ω·m) on a mean turn 2 (l_p + w_p + 2 t_c); a loop is two coils in
+    series.  The ohmic loss of one bearing, Σ R_loop i², within 5 % (issue 12)."""
+    import math
+
+    act = _hemb_a("reference")
+    lp, wp, rp = 0.0021 / 0.0241, 0.0241, 0.0745 + 0.0005
+    tc = rp * math.tan(math.pi / 8) - wp / 2
+    r_coil = 1.68e-8 * 179 * 2 * (lp + wp + 2 * tc) / (math.pi * 0.00129**2 / 4)
+    assert act.coil_resistance == pytest.approx(2 * r_coil, rel=1e-9)  # by hand
+    from ambopt.losses import ohmic_loss
+
+    currents = [[11.2], [3.5], [4.0], [4.0]]  # +z, −z, +y, −y loops
+    total = float(ohmic_loss(currents, [act.coil_resistance] * 4, "max").sum())
+    assert total == pytest.approx(242.0, rel=0.05)
+
+
+def test_conventions_switch_preset_and_single_settings(tmp_path):
+    from ambopt.config import ConfigError
+    from ambopt.conventions import CORRECTED, REFERENCE
+
+    path = example_path("homb_rotor")
+    assert load_config(path).readings == CORRECTED
+    assert load_config(path, {"conventions": "reference"}).readings == REFERENCE
+    one = load_config(path, {"conventions": {"amplification_factor": "all_eigenvalues"}})
+    assert one.readings.differences(CORRECTED) == {
+        "amplification_factor": ("all_eigenvalues", "lateral_modes")
+    }
+    with pytest.raises(ConfigError, match="conventions"):
+        load_config(path, {"conventions": "published"})
+    text = Path(path).read_text(encoding="utf-8")
+    bad = tmp_path / "bad.toml"
+    bad.write_text('conventions = {pole_area = "round"}\n' + text, encoding="utf-8")
+    run = subprocess.run(
+        [sys.executable, "-m", "ambopt", "validate", str(bad)], capture_output=True, text=True
+    )
+    assert run.returncode == 2 and "conventions.pole_area" in run.stdout + run.stderr
+    assert "Traceback" not in run.stderr

@@ -139,9 +139,7 @@ class _PoleCoil:
 
     def coil_resistance(self, turns: float) -> float:
         """Resistance of one pole coil of N turns, ρ_cu N l_turn / A_w (eq. 136), Ω."""
-        return (
-            self.copper_resistivity * turns * self.turn_length / _wire_area(self.wire_diameter)
-        )
+        return self.copper_resistivity * turns * self.turn_length / _wire_area(self.wire_diameter)
 
     def coil_length(self, turns: float) -> float:
         """Radial length of a pole coil, l_c = A_c / t_c, m (inf if t_c ≤ 0)."""

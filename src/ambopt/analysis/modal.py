@@ -11,7 +11,7 @@ from +y to +z, the sense of the spin (+x), i.e. forward whirl.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -198,6 +198,7 @@ class ModalResult:
     n_rigid_body: int = 0
     n_overdamped: int = 0
     all_modes_solved: bool = True
+    af_scope: str = "lateral_modes"  # or "all_eigenvalues" (Conventions.amplification_factor)
 
     @property
     def natural_frequencies_hz(self) -> NDArray:
@@ -238,8 +239,11 @@ class ModalResult:
 
     @property
     def max_amplification_factor(self) -> float:
-        """Largest AF over the lateral modes reported."""
-        af = self.amplification_factors[np.array([k == "lateral" for k in self.kinds], bool)]
+        """Largest AF over the lateral modes reported (``af_scope = "lateral_modes"``) or
+        over every eigenvalue reported (``"all_eigenvalues"``, § 8.1.3 item 9)."""
+        af = self.amplification_factors
+        if self.af_scope != "all_eigenvalues":
+            af = af[np.array([k == "lateral" for k in self.kinds], bool)]
         return float(af.max()) if af.size else float("nan")
 
     def to_dict(self) -> dict[str, Any]:
@@ -348,9 +352,10 @@ def modal_analysis(
         cl = closed_loop_of(system)
     elif isinstance(closed_loop, ClosedLoop):
         cl = closed_loop
-    return modes_at_speed(
+    res = modes_at_speed(
         system.M, system.C, system.G, system.K, rpm, n_modes, fmax, system.rotor.nodes, cl
     )
+    return replace(res, af_scope=cfg.readings.amplification_factor)
 
 
 def closed_loop_of(system: System) -> ClosedLoop | None:

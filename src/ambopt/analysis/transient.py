@@ -528,15 +528,23 @@ def levitation_metrics(
     initial_z: float,
     plant: TransientPlant,
 ) -> dict[str, Any]:
-    """The `levitation` section: eq. 166 success, settling, peaks, saturation flags."""
+    """The `levitation` section: eq. 166 success, settling, peaks, saturation flags.
+
+    Eq. 166 asks for a lift z_ss − z₀ of more than half the catcher clearance from a
+    start on the catchers, z₀ = −c_cb: the rotor must come at least halfway from its
+    start to the centre.  The same halfway rule, |z₀|/2, is applied to any start (ch. 8
+    starts at 40 % of the air gap below the centre, where c_cb/2 could never be met).
+    """
     # z_ss: the mean over the last tenth of the run, which must have settled (peak to
     # peak below a tenth of the clearance) for eq. 166 to count
     tail = res.time_s >= res.time_s[-1] * 0.9 if res.time_s.size else slice(None)
     z_end = np.array([float(np.mean(res.node(k)[1, tail])) for k in bearing_nodes])
     ptp = np.array([float(np.ptp(res.node(k)[1, tail])) for k in bearing_nodes])
     lift = z_end - initial_z
+    required = 0.5 * abs(initial_z)
     settled = bool(np.all(ptp < 0.1 * catcher_clearance))
-    success = bool(res.ok and settled and np.all(lift > catcher_clearance / 2))
+    margin = float(lift.min() - required) if lift.size else -math.inf
+    success = bool(res.ok and settled and margin > 0)
     settle = []
     for k in bearing_nodes:
         z = res.node(k)[1]
@@ -553,16 +561,40 @@ def levitation_metrics(
         "final_position_m": z_end.tolist(),
         "lift_m": lift.tolist(),
         "settled": settled,
-        "required_lift_m": catcher_clearance / 2,
+        "required_lift_m": required,
+        "lift_margin_m": margin if res.ok and settled else -required,
         "settling_time_s": max(settle) if settle else None,
         **_peaks(res, plant),
     }
 
 
+def flux_at_max_current(res: TransientResult, plant: TransientPlant) -> float:
+    """Largest flux density of eqs. 142–143, T: per bearing one circuit solve with
+    i_cy = i_cz = i_max at the rotor displacement of the instant of its largest control
+    current (nan without actuators; inf where that displacement closes a gap)."""
+    node_of = {b.name: b.node for b in plant.system.config.bearings}
+    vals = []
+    for b, (name, act) in enumerate(zip(plant.bearing_names, plant.actuators, strict=True)):
+        cur = res.current[2 * b : 2 * b + 2]
+        if not cur.size or node_of[name] not in res.nodes:
+            continue
+        k = int(np.argmax(np.abs(cur).max(axis=0)))
+        imax = float(np.abs(cur[:, k]).max())
+        y, z = res.node(node_of[name])[:, k]
+        try:
+            vals.append(act.state(float(y), float(z), imax, imax).max_flux_density)
+        except ValueError:  # the displacement closes an air gap
+            vals.append(math.inf)
+    return max(vals) if vals else math.nan
+
+
 def _peaks(res: TransientResult, plant: TransientPlant) -> dict[str, Any]:
     imax = float(np.abs(res.current).max()) if res.current.size else 0.0
     vmax = float(np.abs(res.voltage).max()) if res.voltage.size else 0.0
-    bmax = res.max_flux_density()
+    if plant.system.config.readings.max_flux_density == "max_current_instant":
+        bmax = flux_at_max_current(res, plant)
+    else:
+        bmax = res.max_flux_density()
     bsat = min((a.saturation_flux_density() for a in plant.actuators), default=math.inf)
     ilim = float(plant.current_limit.min()) if plant.current_limit.size else math.inf
     vlim = float(plant.voltage_limit.min()) if plant.voltage_limit.size else math.inf

@@ -368,14 +368,19 @@ def reduced_stability(system, plant) -> dict[str, Any]:
     lateral modes only, so no neutral axial or torsional eigenvalues).  AF = 1/(2ζ) over
     the complex eigenvalues below ``analysis.max_frequency_hz`` (default 1.25 × the top of
     the speed range): there the complex pairs are rotor modes; the electronics' poles are
-    real or far above.  Tested against the full modal analysis."""
+    real or far above.  With ``conventions.amplification_factor = "all_eigenvalues"`` the AF
+    runs over every eigenvalue of that loop, as § 8.1.3 item 9 reads.  Tested against the
+    full modal analysis."""
     cfg = system.config
     om = cfg.operating.speed_rpm * np.pi / 30
     lam = np.linalg.eigvals(plant.A0 + om * plant.A1)
     top = max(cfg.operating.speed_range_rpm or (0.0, cfg.operating.speed_rpm))
     fmax = cfg.analysis.max_frequency_hz or 1.25 * top / 60
     f = np.abs(lam) / (2 * np.pi)
-    sel = (lam.imag > 1e-9 * np.abs(lam)) & (f <= fmax) & (f > 0)
+    if cfg.readings.amplification_factor == "all_eigenvalues":
+        sel = f > 0
+    else:
+        sel = (lam.imag > 1e-9 * np.abs(lam)) & (f <= fmax) & (f > 0)
     zeta = -lam.real[sel] / np.abs(lam[sel])
     af = np.where(zeta > 0, 1 / (2 * np.maximum(zeta, 1e-300)), np.inf)
     max_re = float(lam.real.max())
