@@ -73,10 +73,6 @@ class Conventions:
                 out[f.name] = (a, b)
         return out
 
-    def to_dict(self) -> dict[str, object]:
-        """JSON-ready form."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
 
 CORRECTED = Conventions()
 REFERENCE = Conventions(
