@@ -437,3 +437,26 @@ def test_heteropolar_mass_against_reference_table11(point):
     assert _hetero_geom(**geo, conventions=REFERENCE).mass(N) == pytest.approx(ref, rel=0.03)
     corrected = _hetero_geom(**geo).mass(N)
     assert ref < corrected < 1.06 * ref
+
+
+def test_unipolar_coil_drive_by_hand():
+    """A bias-plus-control loop with I_b − i_c < 0: the bipolar coil's reversed current
+    pulls as hard as a positive one (F ∝ φ²), the unipolar coil's current stops at zero.
+    Closed form with linear iron: φ = N I / (2 g'/(μ₀ A) + R_iron), F = c φ²/(μ₀ A)."""
+    import dataclasses
+
+    amb = table3()
+    uni = dataclasses.replace(amb, unipolar=True)
+    r_iron = 0.2 / (0.002 * 0.01) + 0.25 / (0.002 * 0.01)
+
+    def loop_force(i_coil, gap):
+        phi = 500 * i_coil / (2 * gap / (MU0 * 0.01) + r_iron)
+        return phi**2 / (MU0 * 0.01)
+
+    z, ic = -2e-4, 3.0  # rotor down by 0.2 mm, control 3 A: the −z coil at 1 − 3 = −2 A
+    up, down = loop_force(1.0 + ic, 5e-4 - z), loop_force(1.0 - ic, 5e-4 + z)
+    assert amb.force(0.0, z, 0.0, ic)[1] == pytest.approx(up - down, rel=1e-9)
+    assert uni.force(0.0, z, 0.0, ic)[1] == pytest.approx(up, rel=1e-9)
+    assert uni.coil_current(-ic) == 0.0 and amb.coil_current(-ic) == pytest.approx(-2.0)
+    # within the linear range (|i_c| < I_b) the two drives are the same
+    assert uni.force(1e-4, z, 0.5, -0.7) == pytest.approx(amb.force(1e-4, z, 0.5, -0.7))

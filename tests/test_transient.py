@@ -60,11 +60,14 @@ def _kernel_force(plant, b, y, z, iy, iz):
     return F, e[list(np.array(c.gap_branches[b]) - c.bbr[b])] / c.garea[b]
 
 
-@pytest.mark.parametrize("name", ["homb_rotor", "heavy_rotor_hemb", "hemb_design_a"])
+@pytest.mark.parametrize(
+    "name", ["homb_rotor", "heavy_rotor_hemb", "hemb_design_a", "hemb_opt_base"]
+)
 def test_compiled_circuit_equals_the_actuator_models(name):
     """Random displacements and currents, deep into saturation: the kernel's force
     (virtual work on the table read off the branches) equals the actuator model's
-    (pole forces from its own circuit solution) to 1e-8 relative."""
+    (pole forces from its own circuit solution) to 1e-8 relative.  hemb_opt_base drives
+    its coils unipolar (I_b = 4 A, |i_c| up to 12 A: the clip at zero is exercised)."""
     sysm = _system(name)
     acts = [b.actuator for b in sysm.bearings if b.actuator is not None]
     from ambopt.analysis.transient_plant import circuit_table
@@ -271,3 +274,29 @@ def test_static_equilibrium_solves_the_ill_conditioned_closed_loop():
 
     weight = rotor_summary(sysm).mass_kg * 9.80665
     assert sag == pytest.approx(weight / 2 / k_static, rel=0.02)
+
+
+def test_heteropolar_current_limit_is_per_coil_and_static_loads_wait_for_operation():
+    """The amplifier limit bounds each coil's current I_b ± i_c, so the control current
+    saturates at limit − I_b; the levitation runs under gravity alone unless
+    ``transient.levitation.static_loads`` (reference § 9.1.1)."""
+    from ambopt.analysis.transient_plant import build_plant
+
+    cfg = ambopt.load_config(ambopt.example_path("hemb_opt_base"))
+    b = cfg.bearings[0]
+    plant = build_plant(ambopt.build_system(cfg))
+    assert plant.current_limit == pytest.approx(
+        b.control.amplifier_current_limit_A - b.bias_current_A
+    )
+    # the constant input without the static loads is that of the same rotor unloaded
+    bare = ambopt.load_config(ambopt.example_path("hemb_opt_base"), {"static_loads": []})
+    ref = build_plant(ambopt.build_system(bare)).B[:, -1]
+    assert np.abs(ref).max() > 0
+    np.testing.assert_allclose(
+        plant.without_static_loads().B[:, -1], ref, rtol=0, atol=1e-12 * np.abs(ref).max()
+    )
+    assert not np.allclose(plant.B[:, -1], ref)
+    with pytest.raises(ambopt.ConfigError, match="bias_current_A"):
+        ambopt.load_config(
+            ambopt.example_path("hemb_opt_base"), {"bearings.0.bias_current_A": 15.0}
+        )

@@ -84,6 +84,7 @@ def _heteropolar(b: HeteropolarBearing, cfg: SystemConfig) -> HeteropolarAMB:
         inductance_override=b.coil_inductance_H,
         coil_turns=coil_turns,
         inductance_model=conv.coil_inductance,
+        unipolar=b.coil_drive == "unipolar",
     )
 
 

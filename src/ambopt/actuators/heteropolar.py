@@ -57,6 +57,8 @@ class HeteropolarAMB:
     ``coil_turns`` the turns of each of the loop's two pole coils (default turns/2,
     two coils in series; the reference's 8-pole reading has both equal to N).
     ``inductance_model`` is ``"circuit"`` (N dφ/di) or ``"eq40"`` (μ₀ N² A_g / l_c).
+    ``unipolar``: each loop's coil current is max(I_b ± i_c, 0) (a one-quadrant amplifier)
+    instead of I_b ± i_c.
     """
 
     turns: float
@@ -71,6 +73,7 @@ class HeteropolarAMB:
     inductance_override: float | None = None
     coil_turns: float | None = None
     inductance_model: str = "circuit"
+    unipolar: bool = False
 
     @property
     def pole_coil_turns(self) -> float:
@@ -105,11 +108,16 @@ class HeteropolarAMB:
         ctrl = (i_cy, i_cz)
         return (
             tuple(
-                self._branch(sgn * disp[ax], self.bias_current + sgn * ctrl[ax])
+                self._branch(sgn * disp[ax], self.coil_current(sgn * ctrl[ax]))
                 for ax, sgn in _LOOPS
             ),
             0,
         )
+
+    def coil_current(self, i_c: float) -> float:
+        """Current of a loop's coils for the control current i_c along the loop, A."""
+        i = self.bias_current + i_c
+        return max(i, 0.0) if self.unipolar else i
 
     def state(self, y: float, z: float, i_cy: float, i_cz: float) -> HeteropolarState:
         """Solve the four loops for rotor displacement (y, z) m and control currents A."""

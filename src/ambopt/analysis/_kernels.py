@@ -210,13 +210,14 @@ def solve_bearing(b, y, z, iy, iz, circ, U, phi, dphi, work):
     (OK, GAP_CLOSED, CIRCUIT_FAILED)."""
     bbr, bnodes, tail, head, R0, gy, gz, m0, ky, kz = circ[:10]
     seg, slen, sarea, cpar, fmax, htop = circ[10:16]
+    mmin = circ[20]
     b0, b1 = bbr[b], bbr[b + 1]
     R, mmf, phi_t, dphi_t, r, rn, Ut, step, bs, J, As = work
     for k in range(b0, b1):
         R[k - b0] = R0[k] + gy[k] * y + gz[k] * z
         if (gy[k] != 0.0 or gz[k] != 0.0) and R[k - b0] <= 1e-3 * R0[k]:
             return GAP_CLOSED
-        mmf[k - b0] = m0[k] + ky[k] * iy + kz[k] * iz
+        mmf[k - b0] = max(m0[k] + ky[k] * iy + kz[k] * iz, mmin[k])
     nn = bnodes[b]
     _fluxes(b0, b1, tail, head, R, mmf, U, seg, slen, sarea, cpar, fmax, htop, phi, dphi)
     if nn == 0:

@@ -308,7 +308,7 @@ def _empty_circuit() -> tuple:
     i0 = np.zeros(1, dtype=np.int64)
     ie = np.zeros(0, dtype=np.int64)
     f = np.zeros(0)
-    return (i0, ie, ie, ie, f, f, f, f, f, f, i0, f, f, np.zeros((0, 6)), f, f, f, f, f, f)
+    return (i0, ie, ie, ie, f, f, f, f, f, f, i0, f, f, np.zeros((0, 6)), f, f, f, f, f, f, f)
 
 
 def run_fast(
@@ -596,17 +596,22 @@ def _peaks(res: TransientResult, plant: TransientPlant) -> dict[str, Any]:
     else:
         bmax = res.max_flux_density()
     bsat = min((a.saturation_flux_density() for a in plant.actuators), default=math.inf)
-    ilim = float(plant.current_limit.min()) if plant.current_limit.size else math.inf
     vlim = float(plant.voltage_limit.min()) if plant.voltage_limit.size else math.inf
+    per_ch = np.abs(res.current).max(axis=1) if res.current.size else np.zeros(0)
+    lim = plant.current_limit[: per_ch.size]
+    bias = np.repeat([float(getattr(a, "bias_current", 0.0)) for a in plant.actuators], 2)
+    bias = np.concatenate([bias, np.zeros(max(0, per_ch.size - bias.size))])[: per_ch.size]
     return {
         "max_current_A": imax,
+        # the largest coil current: I_b + |i_c| for a bias-plus-control coil
+        "max_coil_current_A": float((per_ch + bias).max()) if per_ch.size else 0.0,
         "max_voltage_V": vmax,
         "max_flux_density_T": bmax,
         "max_force_N": float(np.abs(res.force).max()) if res.force.size else 0.0,
         "max_catcher_force_N": float(np.hypot(*res.catcher_force[:, :2]).max())
         if res.catcher_force.size
         else 0.0,
-        "current_saturated": bool(imax >= ilim * (1 - 1e-9)),
+        "current_saturated": bool(np.any(per_ch >= lim * (1 - 1e-9))),
         "voltage_saturated": bool(vmax >= vlim * (1 - 1e-9)),
         "flux_saturated": bool(math.isfinite(bmax) and bmax >= bsat),
     }
@@ -643,6 +648,15 @@ def unbalance_metrics(
         abs(a - p) <= 0.01 * max(a, 1e-30) for a, p in zip(amps, prev, strict=True)
     )
     dmax = max(float(np.max(np.hypot(*res.node(k)))) for k in bearing_nodes)
+    sel = res.time_s >= res.time_s[-1] - win
+    coils = {}
+    for b, (name, act) in enumerate(zip(plant.bearing_names, plant.actuators, strict=True)):
+        if hasattr(act, "coil_current") and res.current.shape[0] >= 2 * b + 2:
+            iy, iz = res.current[2 * b : 2 * b + 2][:, sel].mean(axis=1)
+            coils[name] = {
+                loop: act.coil_current(float(v))
+                for loop, v in (("+y", iy), ("+z", iz), ("-y", -iy), ("-z", -iz))
+            }
     return {
         "status": res.status,
         "method": res.method,
@@ -660,6 +674,9 @@ def unbalance_metrics(
         "clearance_ratio": max(amps) / min_clearance,
         "zone": iso14839_2_zone(max(amps), min_clearance),
         "max_excursion_ratio": dmax / min_clearance,
+        # heteropolar bearings: mean coil current of the +y, +z, −y, −z loops over the
+        # steady window (I_b ± i_c, clipped at zero for a unipolar drive)
+        "steady_coil_currents_A": coils,
         **_peaks(res, plant),
     }
 
@@ -709,6 +726,8 @@ def levitation(system, plant: TransientPlant | None = None) -> TransientStudy:
     tr = _settings(system)
     lv = tr.levitation or LevitationConfig()
     plant = plant if plant is not None else plant_for(system, tr.method)
+    if not lv.static_loads:
+        plant = plant.without_static_loads()
     clr = min_clearance(system)
     y0, z0 = lv.initial_position_m if lv.initial_position_m is not None else (0.0, -clr)
     x0 = rigid_offset_state(plant, y0, z0, lv.initial_electronics == "settled")

@@ -58,7 +58,7 @@ class CircuitTable:
     """Flat arrays of the bearings' magnetic circuits for the compiled kernel.
 
     Branch k of bearing b (k in ``bbr[b]:bbr[b+1]``): linear reluctance
-    R0 + gy·y + gz·z (1/H), MMF m0 + ky·i_y + kz·i_z (A), iron segments
+    R0 + gy·y + gz·z (1/H), MMF max(m0 + ky·i_y + kz·i_z, mmin) (A), iron segments
     ``seg[k]:seg[k+1]`` (length m, area m², curve row of ``cpar``), flux cap and the drop
     that reaches it.  Coefficients are read off the actuator models' own branches.
     """
@@ -81,6 +81,7 @@ class CircuitTable:
     htop: NDArray
     derate: NDArray
     garea: NDArray
+    mmin: NDArray  # lowest MMF of each branch (0 for a unipolar coil, else −inf)
     gap_branches: tuple[tuple[int, ...], ...]  # per bearing: branch indices with a gap
     names: tuple[tuple[str, ...], ...]
 
@@ -89,7 +90,7 @@ class CircuitTable:
         return (
             self.bbr, self.bnodes, self.tail, self.head, self.R0, self.gy, self.gz, self.m0,
             self.ky, self.kz, self.seg, self.slen, self.sarea, self.cpar, self.fmax, self.htop,
-            self.derate, self.garea, kd, ki,
+            self.derate, self.garea, kd, ki, self.mmin,
         )  # fmt: skip
 
     @property
@@ -121,7 +122,11 @@ def circuit_table(actuators: list) -> CircuitTable:
     }
     seg, slen, sarea, cpar = [0], [], [], []
     derate, garea, gaps, names = [], [], [], []
+    mmin: list[float] = []
     for act in actuators:
+        unipolar = bool(getattr(act, "unipolar", False))
+        if unipolar:  # linear coefficients of the unclipped MMF; the clip is mmin
+            act = replace(act, unipolar=False)
         d = 0.25 * act.air_gap
         base, nn = act.circuit(0.0, 0.0, 0.0, 0.0)
         py, _ = act.circuit(d, 0.0, 0.0, 0.0)
@@ -143,6 +148,8 @@ def circuit_table(actuators: list) -> CircuitTable:
             cols["m0"].append(br.mmf)
             cols["ky"].append(cy[j].mmf - br.mmf)
             cols["kz"].append(cz[j].mmf - br.mmf)
+            coil = cols["ky"][-1] != 0.0 or cols["kz"][-1] != 0.0
+            mmin.append(0.0 if unipolar and coil else -np.inf)
             fmax = br.flux_max
             htop = np.inf
             if np.isfinite(fmax):
@@ -183,6 +190,7 @@ def circuit_table(actuators: list) -> CircuitTable:
         fmax=np.array(cols["fmax"], dtype=float),
         htop=np.array(cols["htop"], dtype=float),
         derate=np.array(derate, dtype=float),
+        mmin=np.array(mmin, dtype=float),
         garea=np.array(garea, dtype=float),
         gap_branches=tuple(gaps),
         names=tuple(names),
@@ -226,8 +234,19 @@ class TransientPlant:
     rec_rows: NDArray  # rows of Y: y then z of each recorded node
     labels: tuple[str, ...]  # channel labels
     circuit: CircuitTable | None
+    # the static loads' share of the constant input B[:, -1]
+    static_input: NDArray | None = field(default=None, repr=False)
     basis: NDArray | None = field(default=None, repr=False)  # Ψ (reduced plants)
     mass: NDArray | None = field(default=None, repr=False)  # M (to map initial states)
+
+    def without_static_loads(self) -> TransientPlant:
+        """The same plant with the static loads taken out of the constant input (gravity
+        stays): a levitation before the process load comes on (reference § 9.1.1)."""
+        if self.static_input is None or not np.any(self.static_input):
+            return self
+        B = self.B.copy()
+        B[:, -1] -= self.static_input
+        return replace(self, B=B, static_input=np.zeros_like(self.static_input))
 
     @property
     def n_states(self) -> int:
@@ -394,12 +413,13 @@ def build_plant(
     g = tr.gravity_m_per_s2 if tr is not None else 9.80665
     ez = np.zeros(n)
     ez[2::6] = 1.0
-    f0 = -g * (mech.M @ ez)
+    fs = np.zeros(n)
     for sl in cfg.static_loads:
         base = 6 * (sl.node - 1)
-        f0[base + 1] += sl.force_N[0]
-        f0[base + 2] += sl.force_N[1]
-    cols.append((Bf @ f0)[:, None])
+        fs[base + 1] += sl.force_N[0]
+        fs[base + 2] += sl.force_N[1]
+    static_input = Bf @ fs
+    cols.append((Bf @ (fs - g * (mech.M @ ez)))[:, None])
     B = np.hstack(cols)
     # ---- amplifiers
     kamp, gam, L, R, vs, isat, gdc, wbd = ([] for _ in range(8))
@@ -420,7 +440,9 @@ def build_plant(
         L.append(c.inductance)
         R.append(c.resistance)
         vs.append(ctl.amplifier_voltage_limit_V or np.inf)
-        isat.append(ctl.amplifier_current_limit_A or np.inf)
+        # the limit is each coil's: a heteropolar coil carries I_b ± i_c
+        bias = getattr(cfg.bearings[c.bearing_index], "bias_current_A", 0.0)
+        isat.append((ctl.amplifier_current_limit_A or np.inf) - bias)
         gdc.append(ctl.amplifier_gain_A_per_V)
         wbd.append(ctl.amplifier_bandwidth_rad_per_s)
     # ---- catchers, unbalance, runout
@@ -486,6 +508,7 @@ def build_plant(
         rec_rows=rec_rows,
         labels=labels,
         circuit=circuit_table(acts) if acts else None,
+        static_input=static_input,
         mass=None,
     )
 
@@ -563,6 +586,7 @@ def reduce_plant(plant: TransientPlant, max_frequency_hz: float) -> TransientPla
         A0=P @ plant.A0 @ T,
         A1=A1r,
         B=P @ plant.B,
+        static_input=None if plant.static_input is None else P @ plant.static_input,
         Bgyro=A1r[:, r : 2 * r].copy(),
         gyro_lo=r,
         CY=plant.CY @ T,

@@ -486,12 +486,23 @@ class HeteropolarBearing(_AMBBase):
 
     Either a circuit (``stator_path_m``, ``rotor_path_m`` and optional areas, which
     default to the gap area; the reference's Table 3 form) or a ``geometry`` from
-    which the paths, mass, coil and feasibility follow.  ``turns`` is per flux loop.
+    which the paths, mass, coil and feasibility follow.  ``turns``: for the 8-pole layout
+    the turns of each pole coil (the N of the reference's Tables 9-10); for the C-core the
+    turns of the loop (N/2 on each of its two coils).
+
+    Each loop's coils carry I_b + i_c (the loop facing the control direction) or
+    I_b − i_c (the opposite loop), i_c the amplifier's control current.  ``coil_drive``:
+    ``bias_plus_control`` lets I_b − i_c go negative (a bipolar amplifier; a reversed
+    current attracts as a positive one does, which is how the reference's Fig. 97 coil
+    currents come out), ``unipolar`` clips each coil current at zero (a one-quadrant
+    amplifier).  The amplifier's current limit is the limit of each coil's current, so
+    the control current saturates at ±(limit − I_b).
     """
 
     type: Literal["heteropolar"]
     layout: Literal["c_core", "8_pole"] = "8_pole"
     bias_current_A: PositiveFloat
+    coil_drive: Literal["bias_plus_control", "unipolar"] = "bias_plus_control"
     stator_path_m: PositiveFloat | None = None
     rotor_path_m: PositiveFloat | None = None
     stator_area_m2: PositiveFloat | None = None
@@ -507,6 +518,14 @@ class HeteropolarBearing(_AMBBase):
             raise ValueError("without a geometry, stator_path_m and rotor_path_m are needed")
         if self.geometry is not None and self.geometry.pole_width_m**2 > 100 * self.gap_area_m2:
             raise ValueError("pole_width_m is implausibly large for gap_area_m2")
+        for ctl in (self.control, self.control_z):
+            lim = getattr(ctl, "amplifier_current_limit_A", None)
+            if lim is not None and not self.bias_current_A < lim:
+                raise ValueError(
+                    f"bias_current_A = {self.bias_current_A:g} A must be below the coil "
+                    f"current limit amplifier_current_limit_A = {lim:g} A (each coil "
+                    "carries I_b ± i_c)"
+                )
         return self
 
 
@@ -692,9 +711,12 @@ class LevitationConfig(_Strict):
     and spins at ``speed_rpm`` (default 0).  ``initial_electronics``: ``settled`` (sensors
     and controllers in steady state on the offset, amplifier currents zero: the controller
     runs before the amplifiers are enabled) or ``zero`` (every electronics state zero, so
-    the sensor signal jumps at t = 0 and the derivative path kicks)."""
+    the sensor signal jumps at t = 0 and the derivative path kicks).  ``static_loads``:
+    whether the configured static loads act during the lift (default no: a machine is
+    levitated before its process load comes on, reference § 9.1.1; gravity always acts)."""
 
     enabled: bool = True
+    static_loads: bool = False
     initial_position_m: tuple[FiniteFloat, FiniteFloat] | None = None
     duration_s: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] = 0.05
     speed_rpm: NonNegFloat = 0.0
