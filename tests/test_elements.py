@@ -166,3 +166,23 @@ def test_invariants_property(L, D, ratio, n, shear):
     assert r.mass == pytest.approx(7850 * np.pi / 4 * D**2 * (1 - ratio**2) * L, rel=1e-11)
     for v in r.rigid_body_vectors().values():
         assert np.abs(K @ v).max() <= 1e-7 * np.abs(K).max() * max(L, 1.0)
+
+
+def test_rotor_model_is_memoized_on_its_own_inputs():
+    """Designs that differ in bearings only share one rotor model; any change of the
+    rotor's inputs (a section, a disk, a material) builds a new one, equal to a fresh
+    build."""
+    from ambopt.rotor.assembly import _build_rotor
+
+    path = ambopt.example_path("homb_opt_base")
+    a = build_rotor(ambopt.load_config(path))
+    b = build_rotor(ambopt.load_config(path, {"bearings.0.turns": 60}))
+    assert a is b
+    cfg = ambopt.load_config(path, {"rotor.sections.1.outer_diameter_m": 0.11})
+    c = build_rotor(cfg)
+    assert c is not a
+    fresh = _build_rotor(cfg)
+    for name in ("M", "K", "C", "G"):
+        np.testing.assert_array_equal(getattr(c, name).toarray(), getattr(fresh, name).toarray())
+    d = build_rotor(ambopt.load_config(path, {"materials.steel.density_kg_per_m3": 7800.0}))
+    assert d is not a and d.M.sum() < a.M.sum()

@@ -180,8 +180,38 @@ def assemble(blocks: NDArray, n_nodes: int) -> sp.csr_matrix:
     return sp.csr_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())), shape=(n, n))
 
 
+_CACHE: dict[str, RotorModel] = {}
+_CACHE_SIZE = 8
+
+
+def _rotor_key(config: SystemConfig) -> str:
+    """Everything the rotor model depends on: sections, disks, point masses, materials."""
+    parts = [config.rotor.model_dump_json()]
+    parts += [d.model_dump_json() for d in config.disks]
+    parts += [p.model_dump_json() for p in config.point_masses]
+    parts += [f"{k}={m.model_dump_json()}" for k, m in sorted(config.materials.items())]
+    return "\n".join(parts)
+
+
 def build_rotor(config: SystemConfig) -> RotorModel:
-    """Build the free–free rotor model of a config (shaft, disks, point masses, damping)."""
+    """The free–free rotor model of a config (shaft, disks, point masses, damping).
+
+    Memoized on the rotor's own inputs: an optimization that varies only bearings and
+    controllers builds its rotor once (the modal damping's eigen-solve alone took 30 % of a
+    feasible ch. 8 evaluation).  The model is frozen; callers copy its matrices before
+    adding to them."""
+    key = _rotor_key(config)
+    hit = _CACHE.get(key)
+    if hit is not None:
+        return hit
+    model = _build_rotor(config)
+    if len(_CACHE) >= _CACHE_SIZE:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = model
+    return model
+
+
+def _build_rotor(config: SystemConfig) -> RotorModel:
     rotor = config.rotor
     nodes, props, do, di, dm, sec = _section_props(rotor, config)
     n_nodes = nodes.size
