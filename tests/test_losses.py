@@ -132,6 +132,26 @@ def test_heteropolar_bearing_losses_at_a_known_operating_point():
     assert bl.components["stator_core"] == pytest.approx(st, rel=1e-3)
 
 
+def test_unipolar_ohmic_loss_counts_the_current_that_flows():
+    """A steady z control current of 6 A on I_b = 4 A: the +z loop carries 10 A, the ±y
+    loops 4 A, and the −z loop −2 A with a bipolar drive but 0 A with a unipolar one.
+    Ohmic loss R Σ i² = R (100 + 16 + 16 + 4) or R (100 + 16 + 16)."""
+    import dataclasses
+
+    s = _design_a()
+    bm = s.bearings[0]
+    R, ib = bm.actuator.coil_resistance, bm.actuator.bias_current
+    assert ib == 4.0
+    ic = np.array([[0.0, 0.0], [6.0, 6.0]])
+    B = np.ones((4, 2))
+    op = OperatingPoint(bm.name, 3600.0, ic, B, "test")
+    bl = bearing_loss(s, bm, op, LossesConfig())
+    assert bl.components["ohmic"] == pytest.approx(R * 136.0, rel=1e-12)
+    uni = dataclasses.replace(bm, actuator=dataclasses.replace(bm.actuator, unipolar=True))
+    bl = bearing_loss(s, uni, op, LossesConfig())
+    assert bl.components["ohmic"] == pytest.approx(R * 132.0, rel=1e-12)
+
+
 def test_homopolar_rotor_sees_only_the_control_flux_and_no_rotational_hysteresis():
     s = ambopt.build_system(ambopt.load_config(ambopt.example_path("homb_design_b")))
     bm = s.bearings[0]

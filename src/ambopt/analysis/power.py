@@ -6,7 +6,8 @@ one, for bearings under ideal PD control, the linear static deflection under gra
 the static loads with its PD currents; otherwise the bias state (rotor centred, no
 control current).  The source is reported.  For each magnetic bearing:
 
-* ohmic: heteropolar loops carry i_b ± i_c (loop resistance R_loop); homopolar axes
+* ohmic: heteropolar loops carry i_b ± i_c (clipped at zero for a unipolar drive; loop
+  resistance R_loop); homopolar axes
   carry i_c through two coils in series (R_axis); RMS (default) or maximum current;
 * rotor (laminated sleeve of depth d_r under the stack, volume π (r_r² − (r_r − d_r)²) L):
   heteropolar: B_max the largest total gap flux density, f = (n_p/2) f_rot (a rotor
@@ -203,6 +204,8 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
     if hetero:  # loops +y, +z, −y, −z
         ib = act.bias_current
         loops = np.vstack([ib + i_c[0], ib + i_c[1], ib - i_c[0], ib - i_c[1]])
+        if act.unipolar:  # the current that flows: a unipolar coil stops at zero
+            loops = np.maximum(loops, 0.0)
     else:  # axes y, z
         loops = i_c
     coils_per_group = 2  # a loop's two pole coils; an axis's two coils in series
