@@ -300,3 +300,17 @@ def test_heteropolar_current_limit_is_per_coil_and_static_loads_wait_for_operati
         ambopt.load_config(
             ambopt.example_path("hemb_opt_base"), {"bearings.0.bias_current_A": 15.0}
         )
+
+
+def test_a_design_saturated_at_bias_fails_with_its_reason():
+    """A homopolar design whose magnet alone drives every gap to the 2.3 T cap has no
+    incremental inductance: the evaluation records that reason, not a ZeroDivisionError
+    (seen in the homb_opt_3600 study)."""
+    from ambopt.optimize.evaluate import Evaluator
+    from ambopt.optimize.problem import load_problem
+
+    prob, base = load_problem(ambopt.example_path("homb_opt_3600"))
+    x = [0.02302, 3.236e-4, 0.02924, 0.008923, 1.727e-4, 0.003124, 74.78, 0.07657, 32.61, 0.401]
+    e = Evaluator(prob, base)(x)
+    assert e.status == "failed"
+    assert "incremental inductance is 0 H" in e.reason and "bearings.AMB-A" in e.reason

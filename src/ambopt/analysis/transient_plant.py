@@ -431,6 +431,12 @@ def build_plant(
                 f"bearings.{c.bearing}: a transient needs the coil's inductance and "
                 "resistance (geometry, or coil_inductance_H and coil_resistance_ohm)"
             )
+        if not c.inductance > 0:
+            raise ValueError(
+                f"bearings.{c.bearing}: the coil's incremental inductance is "
+                f"{c.inductance:g} H: the bias flux saturates the iron, so the coil current "
+                "no longer changes the flux"
+            )
         k_, g_ = amplifier_loop_gains(
             ctl.amplifier_gain_A_per_V, ctl.amplifier_bandwidth_rad_per_s, c.inductance,
             c.resistance,
