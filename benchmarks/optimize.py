@@ -88,7 +88,7 @@ def main() -> None:
     if not args.full and feas:
         bound = 9000 * np.mean(feas) / args.workers / 60
         print(f"full study (9000 evaluations) if every design were feasible: <= {bound:4.1f} min "
-              f"(measured on this machine for the full run: 10.5 min)")  # fmt: skip
+              f"(make demo, the full run: 8.6 min of search)")  # fmt: skip
     shutil.rmtree(tmp, ignore_errors=True)
 
 
