@@ -363,6 +363,19 @@ def test_results_keys_with_wildcards_and_names():
             "base",
         ),
         ("name = [\n", "malformed TOML"),
+        (  # a NaN limit would silently disable the constraint
+            'name = "p"\nbase = "homb_opt_base"\n[[variables]]\nname = "a"\npaths = ["x"]\n'
+            'lower = 0.0\nupper = 1.0\n[[objectives]]\nname = "m"\nkey = "variables.a"\n'
+            'reference = [0, 1]\n[[constraints]]\nname = "c"\nkey = "variables.a"\n'
+            "limit = nan\n",
+            "constraints.0.limit",
+        ),
+        (
+            'name = "p"\nbase = "homb_opt_base"\n[[variables]]\nname = "a"\npaths = ["x"]\n'
+            'lower = 0.0\nupper = 1.0\n[[objectives]]\nname = "m"\nkey = "variables.a"\n'
+            "reference = [0, nan]\n",
+            "objectives.0.reference",
+        ),
     ],
 )
 def test_bad_problem_files_exit_2_naming_the_field(tmp_path, text, field):
@@ -371,3 +384,12 @@ def test_bad_problem_files_exit_2_naming_the_field(tmp_path, text, field):
     cmd = [sys.executable, "-m", "ambopt", "optimize", str(f), "--out", str(tmp_path / "o")]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and field in p.stderr and "Traceback" not in p.stderr
+
+
+def test_workers_0_is_refused(tmp_path):
+    """--workers 0 used to mean 1 silently."""
+    cmd = [sys.executable, "-m", "ambopt", "optimize", ambopt.example_path("homb_opt_3600"),
+           "--out", str(tmp_path / "o"), "--workers", "0"]  # fmt: skip
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "--workers must be >= 1" in p.stderr
+    assert "Traceback" not in p.stderr and not (tmp_path / "o").exists()

@@ -314,3 +314,19 @@ def test_a_design_saturated_at_bias_fails_with_its_reason():
     e = Evaluator(prob, base)(x)
     assert e.status == "failed"
     assert "incremental inductance is 0 H" in e.reason and "bearings.AMB-A" in e.reason
+
+
+def test_a_stopped_unbalance_transient_reports_null_not_zone_a():
+    """An unbalance of 0.2 kg·m at 3600 rpm (28 kN) with no catchers closes an air gap: the
+    summary says so and leaves the steady amplitude, its ratio and the ISO zone null
+    (they had read 0.0 m and zone A)."""
+    cfg = ambopt.load_config(
+        ambopt.example_path("hemb_opt_base"),
+        {"unbalances.0.amount_kg_m": 0.2, "transient.unbalance.duration_s": 0.05, "catchers": []},
+    )
+    st = T.unbalance_transient(ambopt.build_system(cfg))
+    s = st.summary
+    assert s["status"] != "ok"
+    assert s["steady_amplitude_m"] is None and s["clearance_ratio"] is None
+    assert s["zone"] is None and s["steady_state_reached"] is False
+    assert s["max_displacement_m"] > 0

@@ -102,7 +102,7 @@ def _executor(args: argparse.Namespace):
                              "'ambopt[cluster]')") from None  # fmt: skip
         client = Client(args.scheduler)
         return client.get_executor(), client.close
-    workers = args.workers or 1
+    workers = 1 if args.workers is None else args.workers
     if workers < 1:
         raise UsageError(f"--workers must be >= 1 (got {workers})")
     if workers == 1:

@@ -657,22 +657,23 @@ def unbalance_metrics(
                 loop: act.coil_current(float(v))
                 for loop, v in (("+y", iy), ("+z", iz), ("-y", -iy), ("-z", -iz))
             }
+    ran = res.ok  # a run that stopped early has no steady state to judge: null, not 0
     return {
         "status": res.status,
         "method": res.method,
         "model": res.model,
         "speed_rpm": speed_rpm,
         "duration_s": float(res.time_s[-1]),
-        "steady_amplitude_m": max(amps),
-        "steady_amplitude_per_bearing_m": amps,
-        "steady_state_reached": steady,
+        "steady_amplitude_m": max(amps) if ran else None,
+        "steady_amplitude_per_bearing_m": amps if ran else None,
+        "steady_state_reached": steady and ran,
         "max_displacement_m": dmax,
         "min_clearance_m": min_clearance,
         # ISO 14839-2 judges the vibration: the steady 0-peak amplitude about the orbit's
         # centre, not the static sag under gravity and static loads (that is in
         # max_excursion_ratio, the share of the clearance the rotor ever uses)
-        "clearance_ratio": max(amps) / min_clearance,
-        "zone": iso14839_2_zone(max(amps), min_clearance),
+        "clearance_ratio": max(amps) / min_clearance if ran else None,
+        "zone": iso14839_2_zone(max(amps), min_clearance) if ran else None,
         "max_excursion_ratio": dmax / min_clearance,
         # heteropolar bearings: mean coil current of the +y, +z, −y, −z loops over the
         # steady window (I_b ± i_c, clipped at zero for a unipolar drive)

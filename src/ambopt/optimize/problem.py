@@ -48,6 +48,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from ..config.examples import example_path
 from ..config.loader import ConfigError, _format_validation_error
+from ..config.schema import FiniteFloat
 from .expr import ExpressionError, names_in
 
 __all__ = [
@@ -89,10 +90,10 @@ class Variable(_Strict):
 
     name: Annotated[str, Field(pattern=_NAME)]
     paths: list[str] = Field(min_length=1)
-    lower: float
-    upper: float
+    lower: FiniteFloat
+    upper: FiniteFloat
     type: Literal["float", "int"] = "float"
-    scale: float = 1.0
+    scale: Annotated[float, Field(allow_inf_nan=False)] = 1.0
     applies_to: Literal["all", "levitation", "operation"] = Field(
         default="all",
         description="two-stage control (§ 8.3.2): a gain used only while levitating, or "
@@ -123,7 +124,7 @@ class ObjectiveSpec(_Strict):
     key: str
     sense: Literal["min", "max"] = "min"
     reduce: Literal["sum", "max", "min", "mean"] = "sum"
-    reference: tuple[float, float]
+    reference: tuple[FiniteFloat, FiniteFloat]
 
     @model_validator(mode="after")
     def _ref(self) -> ObjectiveSpec:
@@ -142,8 +143,8 @@ class ConstraintSpec(_Strict):
     name: Annotated[str, Field(pattern=_NAME)]
     key: str
     op: Literal["<=", ">=", "true"] = "<="
-    limit: float = 0.0
-    scale: Annotated[float, Field(gt=0)] | None = None
+    limit: FiniteFloat = 0.0  # NaN would silently disable the constraint
+    scale: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
 
 
 class AlgorithmConfig(_Strict):

@@ -598,9 +598,12 @@ def unbalance_transient_figure(sec: dict[str, Any]) -> Figure:
         ax2.plot(y[tail], z[tail], lw=0.9, label=f"node {node}")
     ax.set_xlabel("time (ms)")
     ax.set_ylabel("displacement (µm)")
+    amp = sec.get("steady_amplitude_m")
     ax.set_title(
         f"Unbalance transient at {sec['speed_rpm']:.0f} rpm: steady amplitude "
-        f"{sec['steady_amplitude_m'] * 1e6:.3g} µm, zone {sec['zone']}"
+        f"{amp * 1e6:.3g} µm, zone {sec['zone']}"
+        if amp is not None
+        else f"Unbalance transient at {sec['speed_rpm']:.0f} rpm stopped: {sec['status']}"
     )
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=6, ncol=2)
