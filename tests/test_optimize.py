@@ -393,3 +393,31 @@ def test_workers_0_is_refused(tmp_path):
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and "--workers must be >= 1" in p.stderr
     assert "Traceback" not in p.stderr and not (tmp_path / "o").exists()
+
+
+def test_inline_run_stores_each_design_before_the_next_and_resumes(tmp_path):
+    """With --workers 1 a kill in the middle of a generation keeps every design finished
+    before it (they were lost with the whole generation), and the resumed run computes
+    exactly the designs that were not stored and ends on the same front."""
+    from ambopt.optimize.store import Store
+
+    prob, base = load_problem(_write(tmp_path, "z", "analytic:zdt1", population=20,
+                                     generations=3))  # fmt: skip
+    ev = make_evaluator(prob, base)
+    calls = {"n": 0}
+
+    def killed_at_27(x):
+        calls["n"] += 1
+        if calls["n"] == 27:  # the 7th design of the second generation
+            raise KeyboardInterrupt
+        return ev(x)
+
+    with pytest.raises(KeyboardInterrupt):
+        run_optimization(prob, killed_at_27, tmp_path / "r", seed=3)
+    store = Store(tmp_path / "r" / "evaluations.sqlite")
+    assert store.count() == 26
+    store.close()
+    r = run_optimization(prob, ev, tmp_path / "r", seed=3, resume=True)
+    ref = run_optimization(prob, ev, tmp_path / "ref", seed=3)
+    assert r.n_computed == ref.n_computed - 26
+    assert np.array_equal(r.X, ref.X)

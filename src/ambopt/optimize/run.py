@@ -32,7 +32,9 @@ __all__ = ["InlineExecutor", "RunResult", "make_evaluator", "run_optimization"]
 
 
 class InlineExecutor(Executor):
-    """Runs each task at submission, in this process (``--workers 1``)."""
+    """Runs each task in this process (``--workers 1``).  The driver does not submit to
+    it: it evaluates and stores one design at a time (``_completed``), so that a kill
+    loses at most the design in progress."""
 
     def submit(self, fn, /, *args, **kwargs) -> Future:
         f: Future = Future()
@@ -41,6 +43,25 @@ class InlineExecutor(Executor):
         except BaseException as exc:
             f.set_exception(exc)
         return f
+
+
+def _completed(executor: Executor, evaluator, X: np.ndarray, todo: dict[int, str]):
+    """Yield (index, evaluation, exception) as designs finish: inline, one at a time (the
+    caller stores each before the next starts); otherwise all submitted, in completion
+    order.  A KeyboardInterrupt or SystemExit is not caught."""
+    if isinstance(executor, InlineExecutor):
+        for i in todo:
+            try:
+                yield i, evaluator([float(v) for v in X[i]]), None
+            except Exception as exc:  # recorded as a failed design
+                yield i, None, exc
+        return
+    futures = {executor.submit(evaluator, [float(v) for v in X[i]]): i for i in todo}
+    for f in as_completed(futures):
+        try:
+            yield futures[f], f.result(), None
+        except Exception as exc:  # recorded as a failed design
+            yield futures[f], None, exc
 
 
 def make_evaluator(problem: ProblemConfig, base: str | Path):
@@ -217,15 +238,11 @@ def run_optimization(
         for i, e in enumerate(evs):
             if e is None and keys[i] not in todo.values():
                 todo[i] = keys[i]
-        futures = {executor.submit(evaluator, [float(v) for v in X[i]]): i for i in todo}
         done = len(X) - len(todo)
         if on_progress:
             on_progress(done, len(X))
-        for f in as_completed(futures):
-            i = futures[f]
-            try:
-                ev = f.result()
-            except Exception as exc:
+        for i, ev, exc in _completed(executor, evaluator, X, todo):
+            if exc is not None:
                 nan = [math.nan] * len(problem.objectives)
                 why = f"worker: {type(exc).__name__}: {exc}"
                 ev = Evaluation([float(v) for v in X[i]], nan, {}, {}, 1e6, "", "failed", why)
