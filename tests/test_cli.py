@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -159,3 +160,18 @@ def test_unbuildable_model_exits_2(tmp_path):
     r = _run("analyze", str(bad), "--out", str(tmp_path / "o"))
     assert r.returncode == 2, r.stderr
     assert "positive-definite mass matrix" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_output_paths_are_checked_before_any_work(tmp_path, capsys):
+    """An --out that is a file is refused before the analysis runs (it was found only when
+    writing), and a config name cannot lead the default out/NAME outside out/."""
+    f = tmp_path / "taken"
+    f.write_text("x")
+    assert main(["analyze", ambopt.example_path("homb_rotor"), "--out", str(f)]) == 2
+    err = capsys.readouterr()
+    assert "exists and is not a folder" in err.err and "analyzing" not in err.out
+    text = Path(ambopt.example_path("homb_rotor")).read_text(encoding="utf-8")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace('name = "homb_rotor"', 'name = "../../escape"'))
+    assert main(["analyze", str(bad)]) == 2
+    assert "cannot be a folder name" in capsys.readouterr().err

@@ -21,13 +21,30 @@ class UsageError(Exception):
     """Bad input that is not a config problem (missing folder, unknown example)."""
 
 
+def _out_dir(given: str | None, name: str) -> Path:
+    """The output folder, checked before any work: ``--out``, or ``out/NAME`` where NAME
+    must be a plain folder name (a config or problem name cannot write outside ``out/``)."""
+    if given is None:
+        if Path(name).name != name or name in ("", ".", "..") or "\\" in name:
+            raise UsageError(
+                f"name = {name!r} cannot be a folder name under out/ (no path separators or "
+                "'..'); rename it or give --out"
+            )
+        out = Path("out") / name
+    else:
+        out = Path(given)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: exists and is not a folder")
+    return out
+
+
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from .api import analyze
     from .report import render, write_results
 
     cfg = load_config(args.config)
     _warn(cfg)
-    out = Path(args.out or f"out/{cfg.name}")
+    out = _out_dir(args.out, cfg.name)
     t0 = time.perf_counter()
     print(f"analyzing {cfg.name} ({cfg.n_nodes} nodes) ...", flush=True)
     res = analyze(cfg).to_dict()
@@ -130,7 +147,7 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
         v = getattr(args, name)
         if v is not None and v < (4 if name == "population" else 1):
             raise UsageError(f"--{name} must be >= {4 if name == 'population' else 1}")
-    out = Path(args.out or f"out/{prob.name}")
+    out = _out_dir(args.out, prob.name)
     evaluator = make_evaluator(prob, base)
     executor, close = _executor(args)
     gens = args.generations or prob.algorithm.generations
