@@ -35,17 +35,22 @@ class ConfigError(ValueError):
 
 
 _UNION_TAGS = {"linear", "heteropolar", "homopolar"}
+_CONTROL_TAGS = {"loop", "ideal_pd"}
 
 
 def _format_validation_error(err: ValidationError) -> list[str]:
     out = []
     for e in err.errors(include_url=False):
         parts = [str(p) for p in e["loc"]]
-        # tagged unions put the tag into the path ("bearings.0.homopolar.turns"): drop it
+        # tagged unions put the tag into the path ("bearings.0.homopolar.turns",
+        # "bearings.0.control.loop.proportional"): drop it, so the path is the file's
         parts = [
             p
             for i, p in enumerate(parts)
-            if not (p in _UNION_TAGS and i > 0 and parts[i - 1].isdigit())
+            if not (
+                (p in _UNION_TAGS and i > 0 and parts[i - 1].isdigit())
+                or (p in _CONTROL_TAGS and i > 0 and parts[i - 1] in ("control", "control_z"))
+            )
         ]
         loc = ".".join(parts)
         msg = e["msg"]

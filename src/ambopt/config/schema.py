@@ -16,9 +16,11 @@ from typing import Annotated, Literal
 
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Discriminator,
     Field,
+    StrictBool,
     Tag,
     field_validator,
     model_validator,
@@ -55,9 +57,19 @@ __all__ = [
     "UnbalanceTransientConfig",
 ]
 
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+
+def _number(v: object) -> object:
+    """Refuse booleans and strings where a number belongs (TOML's ``true`` or ``"5"`` would
+    otherwise be coerced to 1 or 5); numbers, NumPy's included, pass on to the field."""
+    if isinstance(v, bool | str) or type(v).__name__ == "bool_":
+        raise ValueError(f"must be a number, not a {type(v).__name__}")
+    return v
+
+
+_NUMBER = BeforeValidator(_number)
+PositiveFloat = Annotated[float, _NUMBER, Field(gt=0, allow_inf_nan=False)]
+NonNegFloat = Annotated[float, _NUMBER, Field(ge=0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, _NUMBER, Field(allow_inf_nan=False)]
 
 
 class _Strict(BaseModel):
@@ -76,7 +88,7 @@ class Material(_Strict):
     density_kg_per_m3: NonNegFloat = Field(description="kg/m³ (0 for a massless shaft)")
     youngs_modulus_Pa: PositiveFloat
     shear_modulus_Pa: PositiveFloat | None = None
-    poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5)] | None = None
+    poisson_ratio: Annotated[float, _NUMBER, Field(gt=-1.0, lt=0.5)] | None = None
 
     @model_validator(mode="after")
     def _elastic_pair(self) -> Material:
@@ -120,7 +132,7 @@ class ShaftSection(_Strict):
     outer_diameter_m: PositiveFloat
     inner_diameter_m: NonNegFloat = 0.0
     material: str
-    n_elements: Annotated[int, Field(ge=1, le=2000)] | None = None
+    n_elements: Annotated[int, _NUMBER, Field(ge=1, le=2000)] | None = None
     mass_outer_diameter_m: PositiveFloat | None = None
 
     @model_validator(mode="after")
@@ -146,11 +158,11 @@ class DampingConfig(_Strict):
     """
 
     model: Literal["none", "rayleigh", "modal"] = "none"
-    pairs: list[tuple[Annotated[float, Field(ge=0, lt=1)], PositiveFloat]] = Field(
+    pairs: list[tuple[Annotated[float, _NUMBER, Field(ge=0, lt=1)], PositiveFloat]] = Field(
         default_factory=list,
         description="rayleigh: [[zeta, omega_rad_per_s], [zeta, omega_rad_per_s]]",
     )
-    ratios: list[Annotated[float, Field(ge=0, lt=1)]] = Field(default_factory=list)
+    ratios: list[Annotated[float, _NUMBER, Field(ge=0, lt=1)]] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _consistent(self) -> DampingConfig:
@@ -179,9 +191,9 @@ class RotorConfig(_Strict):
     )
     mass_matrix: Literal["consistent", "lumped"] = "consistent"
     shear_coefficient: Literal["cowper"] | PositiveFloat = "cowper"
-    shear_deformation: bool = True
-    rotary_inertia: bool = True
-    gyroscopic: bool = True
+    shear_deformation: StrictBool = True
+    rotary_inertia: StrictBool = True
+    gyroscopic: StrictBool = True
     damping: DampingConfig = DampingConfig()
 
     @property
@@ -239,7 +251,7 @@ class Disk(_Strict):
     """
 
     name: str = ""
-    node: Annotated[int, Field(ge=1)]
+    node: Annotated[int, _NUMBER, Field(ge=1)]
     mass_kg: NonNegFloat | None = None
     polar_inertia_kg_m2: NonNegFloat | None = None
     transverse_inertia_kg_m2: NonNegFloat | None = None
@@ -276,7 +288,7 @@ class PointMass(_Strict):
     """A concentrated mass without rotary inertia at a node."""
 
     name: str = ""
-    node: Annotated[int, Field(ge=1)]
+    node: Annotated[int, _NUMBER, Field(ge=1)]
     mass_kg: NonNegFloat
 
 
@@ -289,7 +301,7 @@ class LinearBearing(_Strict):
 
     type: Literal["linear"] = "linear"
     name: str
-    node: Annotated[int, Field(ge=1)]
+    node: Annotated[int, _NUMBER, Field(ge=1)]
     kyy_N_per_m: FiniteFloat
     kzz_N_per_m: FiniteFloat
     kyz_N_per_m: FiniteFloat = 0.0
@@ -361,7 +373,7 @@ class FilterConfig(_Strict):
     center_rad_per_s: PositiveFloat | None = None
     damping: NonNegFloat | None = None
     cutoff_rad_per_s: PositiveFloat | None = None
-    order: Annotated[int, Field(ge=1, le=12)] = 1
+    order: Annotated[int, _NUMBER, Field(ge=1, le=12)] = 1
     kind: Literal["butterworth", "repeated"] = "butterworth"
     num: list[FiniteFloat] | None = None
     den: list[FiniteFloat] | None = None
@@ -398,7 +410,7 @@ class ControlLoop(_Strict):
     derivative_s: NonNegFloat = 0.0
     proportional_time_constant_s: NonNegFloat = 0.0
     derivative_time_constant_s: NonNegFloat = 0.0
-    derivative_filter_order: Annotated[int, Field(ge=0, le=4)] = 2
+    derivative_filter_order: Annotated[int, _NUMBER, Field(ge=0, le=4)] = 2
     filters: list[FilterConfig] = Field(default_factory=list)
     amplifier_gain_A_per_V: PositiveFloat
     amplifier_bandwidth_rad_per_s: PositiveFloat
@@ -423,11 +435,11 @@ class ControlLoop(_Strict):
 
 class _AMBBase(_Strict):
     name: str
-    node: Annotated[int, Field(ge=1)]
-    turns: Annotated[int, Field(ge=1, le=100000)]
+    node: Annotated[int, _NUMBER, Field(ge=1)]
+    turns: Annotated[int, _NUMBER, Field(ge=1, le=100000)]
     air_gap_m: PositiveFloat
     gap_area_m2: PositiveFloat
-    flux_derate: Annotated[float, Field(gt=0, le=1)] | None = Field(
+    flux_derate: Annotated[float, _NUMBER, Field(gt=0, le=1)] | None = Field(
         default=None,
         description="d_B of eq. 24 (default: the conventions' flux_derate, 1.0 corrected)",
     )
@@ -467,7 +479,7 @@ class HeteropolarGeometryConfig(_Strict):
     stator_outer_radius_m: PositiveFloat
     journal_radius_m: NonNegFloat = 0.0
     wire_diameter_m: PositiveFloat = 0.00129
-    packing_factor: Annotated[float, Field(gt=0, le=1)] = 0.85
+    packing_factor: Annotated[float, _NUMBER, Field(gt=0, le=1)] = 0.85
     stator_density_kg_per_m3: PositiveFloat = 7770.0
     coil_density_kg_per_m3: PositiveFloat = 8910.0
     copper_resistivity_ohm_m: PositiveFloat = 1.68e-8
@@ -535,11 +547,11 @@ class HomopolarGeometryConfig(_Strict):
     rotor_radius_m: PositiveFloat
     pole_length_m: PositiveFloat
     coil_space_radius_m: PositiveFloat
-    stator_radius_ratio: Annotated[float, Field(gt=1)] = 1.1
+    stator_radius_ratio: Annotated[float, _NUMBER, Field(gt=1)] = 1.1
     back_iron_thickness_m: PositiveFloat = 0.01
     wire_diameter_m: PositiveFloat = 0.00129
-    packing_factor: Annotated[float, Field(gt=0, le=1)] = 0.85
-    axial_gap_ratio: Annotated[float, Field(ge=0, lt=1)] = 0.1
+    packing_factor: Annotated[float, _NUMBER, Field(gt=0, le=1)] = 0.85
+    axial_gap_ratio: Annotated[float, _NUMBER, Field(ge=0, lt=1)] = 0.1
     stator_density_kg_per_m3: PositiveFloat = 7770.0
     coil_density_kg_per_m3: PositiveFloat = 8910.0
     magnet_density_kg_per_m3: PositiveFloat = 7400.0
@@ -600,7 +612,7 @@ class Sensor(_Strict):
     """A displacement sensor pair (y and z) at a node, serving one bearing."""
 
     name: str
-    node: Annotated[int, Field(ge=1)]
+    node: Annotated[int, _NUMBER, Field(ge=1)]
     bearing: str
 
 
@@ -654,7 +666,7 @@ class OperatingConfig(_Strict):
 
     speed_rpm: NonNegFloat = 0.0
     speed_range_rpm: tuple[NonNegFloat, PositiveFloat] | None = None
-    n_speeds: Annotated[int, Field(ge=2, le=1000)] = 31
+    n_speeds: Annotated[int, _NUMBER, Field(ge=2, le=1000)] = 31
 
     @field_validator("speed_range_rpm")
     @classmethod
@@ -668,7 +680,7 @@ class Unbalance(_Strict):
     """A mass unbalance m·e (kg·m) at a node, at a phase angle from +y towards +z."""
 
     name: str = ""
-    node: Annotated[int, Field(ge=1)]
+    node: Annotated[int, _NUMBER, Field(ge=1)]
     amount_kg_m: NonNegFloat
     phase_deg: FiniteFloat = 0.0
 
@@ -678,9 +690,9 @@ class Runout(_Strict):
     frequency: ``harmonics = [[order, amplitude_m, phase_deg], ...]`` (reference Table 2)."""
 
     channel: str
-    harmonics: list[tuple[Annotated[int, Field(ge=1, le=50)], NonNegFloat, FiniteFloat]] = Field(
-        min_length=1
-    )
+    harmonics: list[
+        tuple[Annotated[int, _NUMBER, Field(ge=1, le=50)], NonNegFloat, FiniteFloat]
+    ] = Field(min_length=1)
 
 
 class Catcher(_Strict):
@@ -688,11 +700,11 @@ class Catcher(_Strict):
     journal, contact stiffness and damping, Coulomb friction and the journal radius."""
 
     name: str = ""
-    node: Annotated[int, Field(ge=1)]
+    node: Annotated[int, _NUMBER, Field(ge=1)]
     clearance_m: PositiveFloat
     stiffness_N_per_m: PositiveFloat = 1.0e8
     damping_N_s_per_m: NonNegFloat = 2.0e4
-    friction: Annotated[float, Field(ge=0, le=2, allow_inf_nan=False)] = 0.1
+    friction: Annotated[float, _NUMBER, Field(ge=0, le=2, allow_inf_nan=False)] = 0.1
     journal_radius_m: PositiveFloat
     slip_regularization_m_per_s: PositiveFloat = 1.0e-3
 
@@ -701,7 +713,7 @@ class StaticLoad(_Strict):
     """A constant force (F_y, F_z) in N on a node (for example a process load)."""
 
     name: str = ""
-    node: Annotated[int, Field(ge=1)]
+    node: Annotated[int, _NUMBER, Field(ge=1)]
     force_N: tuple[FiniteFloat, FiniteFloat]
 
 
@@ -715,10 +727,10 @@ class LevitationConfig(_Strict):
     whether the configured static loads act during the lift (default no: a machine is
     levitated before its process load comes on, reference § 9.1.1; gravity always acts)."""
 
-    enabled: bool = True
-    static_loads: bool = False
+    enabled: StrictBool = True
+    static_loads: StrictBool = False
     initial_position_m: tuple[FiniteFloat, FiniteFloat] | None = None
-    duration_s: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] = 0.05
+    duration_s: Annotated[float, _NUMBER, Field(gt=0, le=100, allow_inf_nan=False)] = 0.05
     speed_rpm: NonNegFloat = 0.0
     initial_electronics: Literal["settled", "zero"] = "settled"
 
@@ -727,13 +739,13 @@ class UnbalanceTransientConfig(_Strict):
     """Unbalance transient from the static equilibrium (gravity and static loads) at a
     constant speed (default: the operating speed) until steady state."""
 
-    enabled: bool = True
+    enabled: StrictBool = True
     speed_rpm: NonNegFloat | None = None
-    duration_s: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] | None = None
-    steady_revolutions: Annotated[int, Field(ge=1, le=1000)] = 5
+    duration_s: Annotated[float, _NUMBER, Field(gt=0, le=100, allow_inf_nan=False)] | None = None
+    steady_revolutions: Annotated[int, _NUMBER, Field(ge=1, le=1000)] = 5
     # fast-path step of this run (default: transient.time_step_s); a run from the static
     # equilibrium stays near the operating point, where a coarser step keeps its accuracy
-    time_step_s: Annotated[float, Field(gt=0, le=1e-3, allow_inf_nan=False)] | None = None
+    time_step_s: Annotated[float, _NUMBER, Field(gt=0, le=1e-3, allow_inf_nan=False)] | None = None
 
 
 class RunUpConfig(_Strict):
@@ -741,9 +753,9 @@ class RunUpConfig(_Strict):
 
     start_rpm: NonNegFloat
     end_rpm: PositiveFloat
-    duration_s: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)]
-    node: Annotated[int, Field(ge=1)] | None = None
-    n_spectra: Annotated[int, Field(ge=4, le=500)] = 40
+    duration_s: Annotated[float, _NUMBER, Field(gt=0, le=1000, allow_inf_nan=False)]
+    node: Annotated[int, _NUMBER, Field(ge=1)] | None = None
+    n_spectra: Annotated[int, _NUMBER, Field(ge=4, le=500)] = 40
 
 
 class TransientConfig(_Strict):
@@ -758,18 +770,18 @@ class TransientConfig(_Strict):
 
     model: Literal["nonlinear", "linear"] = "nonlinear"
     method: Literal["fast", "reference"] = "fast"
-    compare_linear: bool = False
+    compare_linear: StrictBool = False
     gravity_m_per_s2: NonNegFloat = 9.80665
-    time_step_s: Annotated[float, Field(gt=0, le=1e-3, allow_inf_nan=False)] = 1.0e-5
+    time_step_s: Annotated[float, _NUMBER, Field(gt=0, le=1e-3, allow_inf_nan=False)] = 1.0e-5
     max_mode_frequency_hz: PositiveFloat = 1.0e4
-    record_interval_s: Annotated[float, Field(gt=0, le=0.1, allow_inf_nan=False)] = 5.0e-5
+    record_interval_s: Annotated[float, _NUMBER, Field(gt=0, le=0.1, allow_inf_nan=False)] = 5.0e-5
     sensor_noise_m: NonNegFloat = 0.0
-    include_runout: bool = Field(
+    include_runout: StrictBool = Field(
         default=False,
         description="add the configured sensor runouts to the sensor signals (at standstill "
         "a runout is a constant sensor offset)",
     )
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: Annotated[int, _NUMBER, Field(ge=0)] = 0
     levitation: LevitationConfig | None = None
     unbalance: UnbalanceTransientConfig | None = None
     run_up: RunUpConfig | None = None
@@ -786,7 +798,7 @@ class CoreLossConfig(_Strict):
     p = k_h f B^α + π² d² f² B² / (6 ρ_e ρ_m) + k_e (f B)^1.5 in W/kg."""
 
     hysteresis_coefficient_W_per_kg: NonNegFloat
-    hysteresis_exponent: Annotated[float, Field(ge=1, le=3)] = 2.0
+    hysteresis_exponent: Annotated[float, _NUMBER, Field(ge=1, le=3)] = 2.0
     excess_coefficient_W_per_kg: NonNegFloat = 0.0
     lamination_thickness_m: PositiveFloat
     resistivity_ohm_m: PositiveFloat
@@ -802,12 +814,12 @@ class LossesConfig(_Strict):
     hiperco50, otherwise silicon steel) or custom coefficients.
     """
 
-    enabled: bool = True
+    enabled: StrictBool = True
     ohmic_current: Literal["rms", "max"] = "rms"
     stator_core: Literal["auto", "silicon_steel", "hiperco50"] | CoreLossConfig = "auto"
     rotor_core: Literal["auto", "silicon_steel", "hiperco50"] | CoreLossConfig = "auto"
     hysteresis_eta: PositiveFloat = 4.6e-4
-    hysteresis_exponent: Annotated[float, Field(ge=1, le=3)] = 1.6
+    hysteresis_exponent: Annotated[float, _NUMBER, Field(ge=1, le=3)] = 1.6
     rotor_lamination_depth_m: PositiveFloat | None = Field(
         default=None,
         description="radial depth of the rotor's laminated sleeve (default: rotor radius minus "
@@ -822,7 +834,7 @@ class ThermalBoundaryConfig(_Strict):
     ``free`` convection (Churchill-Chu, eqs. 112-114, iterated at the film temperature)."""
 
     kind: Literal["fixed", "convection", "free"]
-    temperature_C: Annotated[float, Field(gt=-273.15, lt=2000, allow_inf_nan=False)] = 25.0
+    temperature_C: Annotated[float, _NUMBER, Field(gt=-273.15, lt=2000, allow_inf_nan=False)] = 25.0
     h_W_per_m2K: NonNegFloat | None = None
 
     @model_validator(mode="after")
@@ -840,8 +852,8 @@ class ThermalConfig(_Strict):
     other faces in free convection (Churchill-Chu over the stack length).
     """
 
-    enabled: bool = True
-    ambient_C: Annotated[float, Field(gt=-273.15, lt=2000, allow_inf_nan=False)] = 25.0
+    enabled: StrictBool = True
+    ambient_C: Annotated[float, _NUMBER, Field(gt=-273.15, lt=2000, allow_inf_nan=False)] = 25.0
     housing: ThermalBoundaryConfig = ThermalBoundaryConfig(kind="fixed")
     free_surfaces: ThermalBoundaryConfig | None = None
     pole_face_h_W_per_m2K: NonNegFloat | None = Field(
@@ -855,22 +867,24 @@ class ThermalConfig(_Strict):
         description="coil loss density: P_coil / (A_c l_turn) (volume) or, as the reference's "
         "check case, all of it in the two coil sides in the stack, P_coil / (2 A_c L) (slot)",
     )
-    elements_across_half_pole: Annotated[int, Field(ge=2, le=200)] = 8
-    hot_spot_limit_C: Annotated[float, Field(gt=-273.15, allow_inf_nan=False)] | None = None
+    elements_across_half_pole: Annotated[int, _NUMBER, Field(ge=2, le=200)] = 8
+    hot_spot_limit_C: Annotated[float, _NUMBER, Field(gt=-273.15, allow_inf_nan=False)] | None = (
+        None
+    )
 
 
 class AnalysisConfig(_Strict):
     """What `analyze` computes and reports."""
 
-    n_modes: Annotated[int, Field(ge=1, le=200)] = 8
+    n_modes: Annotated[int, _NUMBER, Field(ge=1, le=200)] = 8
     max_frequency_hz: PositiveFloat | None = None
-    campbell: bool = True
-    n_mode_shape_plots: Annotated[int, Field(ge=0, le=12)] = 4
-    n_response_speeds: Annotated[int, Field(ge=10, le=5000)] = 300
-    response_nodes: list[Annotated[int, Field(ge=1)]] | None = None
+    campbell: StrictBool = True
+    n_mode_shape_plots: Annotated[int, _NUMBER, Field(ge=0, le=12)] = 4
+    n_response_speeds: Annotated[int, _NUMBER, Field(ge=10, le=5000)] = 300
+    response_nodes: list[Annotated[int, _NUMBER, Field(ge=1)]] | None = None
     sensitivity_min_frequency_hz: PositiveFloat = 1.0
     sensitivity_max_frequency_hz: PositiveFloat = 2000.0
-    n_sensitivity_frequencies: Annotated[int, Field(ge=20, le=5000)] = 400
+    n_sensitivity_frequencies: Annotated[int, _NUMBER, Field(ge=20, le=5000)] = 400
 
 
 class SystemConfig(_Strict):
