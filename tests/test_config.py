@@ -200,3 +200,32 @@ def test_a_bool_or_string_where_a_number_belongs_is_refused_by_name(bad):
         with pytest.raises(ambopt.ConfigError) as exc:
             parse_config(d)
         assert leaf in str(exc.value), (name, leaf, str(exc.value))
+
+
+@pytest.mark.parametrize(
+    ("name", "overrides", "field", "says"),
+    [
+        ("hemb_opt_base", {"catchers.1.name": "CB-A"}, "catchers", "duplicate names"),
+        ("homb_rotor", {"sensors.1.name": "S-A"}, "sensors", "duplicate names"),
+        ("homb_rotor", {"bearings.1.node": 5}, "bearings.1.node", "one radial bearing"),
+        ("hemb_opt_base", {"catchers.0.clearance_m": 6e-4}, "catchers.0.clearance_m", "air gap"),
+        (
+            "homb_rotor",
+            {"analysis.sensitivity_min_frequency_hz": 3000.0},
+            "analysis.sensitivity_min_frequency_hz",
+            "below",
+        ),
+        (
+            "hemb_opt_base",
+            {"transient.levitation.initial_position_m": [0.0, -1.0]},
+            "transient.levitation.initial_position_m",
+            "beyond the clearance",
+        ),
+    ],
+)
+def test_inconsistent_configs_are_refused_by_name(name, overrides, field, says):
+    """Issue 13: accepted before, each now refused naming the field and the rule."""
+    with pytest.raises(ConfigError) as exc:
+        ambopt.load_config(example_path(name), overrides)
+    msg = str(exc.value)
+    assert field in msg and says in msg, msg

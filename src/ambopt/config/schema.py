@@ -989,9 +989,49 @@ class SystemConfig(_Strict):
                         f"(defined in magnetic_materials: {sorted(mnames)})"
                     )
         bnames = [b.name for b in self.bearings]
-        dup = sorted({b for b in bnames if bnames.count(b) > 1})
-        if dup:
-            problems.append(f"bearings: duplicate names {dup}")
+        for group, items in (
+            ("bearings", self.bearings),
+            ("sensors", self.sensors),
+            ("catchers", self.catchers),
+        ):
+            nm = [x.name for x in items if x.name]
+            dup = sorted({x for x in nm if nm.count(x) > 1})
+            if dup:
+                problems.append(f"{group}: duplicate names {dup} (each name must be unique)")
+        seen: dict[int, str] = {}
+        for i, b in enumerate(self.bearings):
+            if b.node in seen:
+                problems.append(
+                    f"bearings.{i}.node: node {b.node} already carries bearing "
+                    f"{seen[b.node]!r} (one radial bearing per node)"
+                )
+            seen.setdefault(b.node, b.name)
+        gaps = [b.air_gap_m for b in self.bearings if hasattr(b, "air_gap_m")]
+        if gaps:
+            for i, c in enumerate(self.catchers):
+                if not c.clearance_m < min(gaps):
+                    problems.append(
+                        f"catchers.{i}.clearance_m: {c.clearance_m:g} m must be below the "
+                        f"smallest AMB air gap {min(gaps):g} m (the catcher keeps the rotor "
+                        "off the stator)"
+                    )
+        a = self.analysis
+        if not a.sensitivity_min_frequency_hz < a.sensitivity_max_frequency_hz:
+            problems.append(
+                "analysis.sensitivity_min_frequency_hz: must be below "
+                f"sensitivity_max_frequency_hz ({a.sensitivity_min_frequency_hz:g} >= "
+                f"{a.sensitivity_max_frequency_hz:g} Hz)"
+            )
+        lv = self.transient.levitation if self.transient is not None else None
+        if lv is not None and lv.initial_position_m is not None:
+            room = min(c.clearance_m for c in self.catchers) if self.catchers else None
+            room = room if room is not None else (min(gaps) if gaps else None)
+            r0 = math.hypot(*lv.initial_position_m)
+            if room is not None and r0 > room * (1 + 1e-9):
+                problems.append(
+                    f"transient.levitation.initial_position_m: the start {r0:g} m off centre "
+                    f"lies beyond the clearance {room:g} m (allowed: 0 … {room:g} m)"
+                )
         for i, s in enumerate(self.sensors):
             if s.bearing not in bnames:
                 problems.append(
