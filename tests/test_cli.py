@@ -151,10 +151,12 @@ def test_notebook_helpers_accept_result_objects(tmp_path):
 
 
 def test_unbuildable_model_exits_2(tmp_path):
-    """Valid keys, impossible model: a control loop on a massless shaft."""
+    """Valid keys, impossible model: modal damping on a massless shaft that carries one
+    point mass (a singular mass matrix; an all-massless rotor is refused by validation)."""
     text = ambopt.config.example_text("homb_rotor").replace(
         "density_kg_per_m3 = 7850.0", "density_kg_per_m3 = 0.0"
     )
+    text += "\n[[point_masses]]\nnode = 12\nmass_kg = 10.0\n"
     bad = tmp_path / "massless.toml"
     bad.write_text(text)
     r = _run("analyze", str(bad), "--out", str(tmp_path / "o"))

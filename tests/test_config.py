@@ -206,6 +206,12 @@ def test_a_bool_or_string_where_a_number_belongs_is_refused_by_name(bad):
     ("name", "overrides", "field", "says"),
     [
         ("hemb_opt_base", {"catchers.1.name": "CB-A"}, "catchers", "duplicate names"),
+        (  # divided by zero in analyze before (the rotor's mass)
+            "heavy_rotor_hemb",
+            {"materials.steel.density_kg_per_m3": 0.0},
+            "materials",
+            "massless",
+        ),
         ("homb_rotor", {"sensors.1.name": "S-A"}, "sensors", "duplicate names"),
         ("homb_rotor", {"bearings.1.node": 5}, "bearings.1.node", "one radial bearing"),
         ("hemb_opt_base", {"catchers.0.clearance_m": 6e-4}, "catchers.0.clearance_m", "air gap"),

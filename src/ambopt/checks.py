@@ -38,7 +38,7 @@ def warnings_of(cfg: SystemConfig) -> list[str]:
     if total > 0 and rpm > 0:
         mass = build_rotor(cfg).mass
         omega = rpm * math.pi / 30
-        grade = balance_quality_grade(total, mass, omega)
+        grade = balance_quality_grade(total, mass, omega) if mass > 0 else math.inf
         lo, hi = BALANCE_GRADE_RANGE_MM_PER_S
         if mass > 0 and not lo <= grade <= hi:
             share = total * omega**2 / (mass * G)

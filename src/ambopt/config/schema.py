@@ -1015,6 +1015,20 @@ class SystemConfig(_Strict):
                         f"smallest AMB air gap {min(gaps):g} m (the catcher keeps the rotor "
                         "off the stator)"
                     )
+        dens = {k: m.density_kg_per_m3 for k, m in self.materials.items()}
+        massive = (
+            any(dens.get(sec.material, 1.0) > 0 for sec in self.rotor.sections)
+            or any(
+                (d.mass_kg or 0.0) > 0 or (d.material is not None and dens.get(d.material, 1.0) > 0)
+                for d in self.disks
+            )
+            or any(p.mass_kg > 0 for p in self.point_masses)
+        )
+        if not massive:
+            problems.append(
+                "materials: every section, disk and point mass is massless; the rotor needs "
+                "mass (a density > 0, or a disk or point mass with mass_kg > 0)"
+            )
         a = self.analysis
         if not a.sensitivity_min_frequency_hz < a.sensitivity_max_frequency_hz:
             problems.append(
