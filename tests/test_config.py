@@ -206,6 +206,12 @@ def test_a_bool_or_string_where_a_number_belongs_is_refused_by_name(bad):
     ("name", "overrides", "field", "says"),
     [
         ("hemb_opt_base", {"catchers.1.name": "CB-A"}, "catchers", "duplicate names"),
+        (  # 1e300 rpm had run, diverged, and reported a steady amplitude of 0.0
+            "homb_rotor",
+            {"operating.speed_rpm": 1e300},
+            "operating.speed_rpm",
+            "less than or equal to 1000000",
+        ),
         (  # divided by zero in analyze before (the rotor's mass)
             "heavy_rotor_hemb",
             {"materials.steel.density_kg_per_m3": 0.0},

@@ -70,6 +70,11 @@ _NUMBER = BeforeValidator(_number)
 PositiveFloat = Annotated[float, _NUMBER, Field(gt=0, allow_inf_nan=False)]
 NonNegFloat = Annotated[float, _NUMBER, Field(ge=0, allow_inf_nan=False)]
 FiniteFloat = Annotated[float, _NUMBER, Field(allow_inf_nan=False)]
+# speeds, rpm: at most 1e6 rpm (above the fastest AMB machines, micro turbines and
+# spindles at a few 1e5 rpm); a larger number is an input slip (1e300 diverged silently)
+MAX_RPM = 1.0e6
+SpeedRpm = Annotated[float, _NUMBER, Field(ge=0, le=MAX_RPM, allow_inf_nan=False)]
+PositiveSpeedRpm = Annotated[float, _NUMBER, Field(gt=0, le=MAX_RPM, allow_inf_nan=False)]
 
 
 class _Strict(BaseModel):
@@ -664,8 +669,8 @@ class SupportConfig(_Strict):
 class OperatingConfig(_Strict):
     """Operating speed and the speed range of speed-dependent analyses (rpm at the edge)."""
 
-    speed_rpm: NonNegFloat = 0.0
-    speed_range_rpm: tuple[NonNegFloat, PositiveFloat] | None = None
+    speed_rpm: SpeedRpm = 0.0
+    speed_range_rpm: tuple[SpeedRpm, PositiveSpeedRpm] | None = None
     n_speeds: Annotated[int, _NUMBER, Field(ge=2, le=1000)] = 31
 
     @field_validator("speed_range_rpm")
@@ -731,7 +736,7 @@ class LevitationConfig(_Strict):
     static_loads: StrictBool = False
     initial_position_m: tuple[FiniteFloat, FiniteFloat] | None = None
     duration_s: Annotated[float, _NUMBER, Field(gt=0, le=100, allow_inf_nan=False)] = 0.05
-    speed_rpm: NonNegFloat = 0.0
+    speed_rpm: SpeedRpm = 0.0
     initial_electronics: Literal["settled", "zero"] = "settled"
 
 
@@ -740,7 +745,7 @@ class UnbalanceTransientConfig(_Strict):
     constant speed (default: the operating speed) until steady state."""
 
     enabled: StrictBool = True
-    speed_rpm: NonNegFloat | None = None
+    speed_rpm: SpeedRpm | None = None
     duration_s: Annotated[float, _NUMBER, Field(gt=0, le=100, allow_inf_nan=False)] | None = None
     steady_revolutions: Annotated[int, _NUMBER, Field(ge=1, le=1000)] = 5
     # fast-path step of this run (default: transient.time_step_s); a run from the static
@@ -751,8 +756,8 @@ class UnbalanceTransientConfig(_Strict):
 class RunUpConfig(_Strict):
     """Linear speed ramp for a waterfall diagram (FFT spectra against speed)."""
 
-    start_rpm: NonNegFloat
-    end_rpm: PositiveFloat
+    start_rpm: SpeedRpm
+    end_rpm: PositiveSpeedRpm
     duration_s: Annotated[float, _NUMBER, Field(gt=0, le=1000, allow_inf_nan=False)]
     node: Annotated[int, _NUMBER, Field(ge=1)] | None = None
     n_spectra: Annotated[int, _NUMBER, Field(ge=4, le=500)] = 40
