@@ -150,25 +150,18 @@ def test_conventions_switch_preset_and_single_settings(tmp_path):
     assert "Traceback" not in run.stderr
 
 
-# Table 10 design variables (A, turns per pole, m², m, m, m, m, –, s, N) and, from
-# Table 11, each point's load in N (the last variable)
-TABLE10 = {
-    "A": (4.0, 179, 0.0021, 0.0745, 0.0241, 0.1124, 0.1369, 16.8, 0.024, 8251.1),
-    "B": (6.4, 168, 0.0016, 0.0863, 0.0263, 0.1078, 0.1353, 16.9, 0.023, 7995.7),
-    "C": (3.8, 173, 0.0017, 0.0746, 0.0239, 0.1126, 0.1435, 15.4, 0.029, 3180.9),
-}
-
-
 @pytest.fixture(scope="module")
 def ch9_reference():
     from ambopt.optimize.evaluate import Evaluator
     from ambopt.optimize.problem import load_problem
 
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from reproduce_ch9 import TABLE10
+
     prob, base = load_problem(example_path("hemb_opt_3600"))
-    assert [v.name for v in prob.variables][-1] == "static_load"
     prob = prob.model_copy(update={"overrides": {**prob.overrides, "conventions": "reference"}})
     ev = Evaluator(prob, base)
-    return {p: ev(list(x)) for p, x in TABLE10.items()}
+    return {p: (ev([x[v.name] for v in prob.variables]), x) for p, x in TABLE10.items()}
 
 
 @pytest.mark.parametrize("point", "ABC")
@@ -179,14 +172,14 @@ def test_published_ch9_designs_levitate_and_carry_their_loads(ch9_reference, poi
     (D_max including the static eccentricity below 0.3 of the clearance) and stay under
     175 °F.  Coils driven unipolar: with I_b − i_c < 0 allowed, A and C stay on their
     catchers (docs/reproduction.md, hand calculation)."""
-    e = ch9_reference[point]
+    e, x = ch9_reference[point]
     assert e.status == "ok", e.reason
     r = e.extra["results"]
     assert r["levitation"]["success"] and r["levitation"]["lift_margin_m"] > 0
     op = r["unbalance_transient"]
     assert op["steady_state_reached"] and op["status"] == "ok"
     assert op["max_excursion_ratio"] < 0.3
-    assert e.objectives[1] == pytest.approx(TABLE10[point][-1])  # the load carried, N
+    assert e.objectives[1] == pytest.approx(x["static_load"])  # the load carried, N
 
 
 def test_fig97_top_coil_current_of_point_a(ch9_reference):
@@ -194,7 +187,7 @@ def test_fig97_top_coil_current_of_point_a(ch9_reference):
     load per bearing ((8251.1 N + W)/2) over the actuator's force per ampere; the rotor
     weight is known to 0.15-0.7 kN only (docs/reproduction.md), ±3.5 % of that load, and
     the iron path is the reference's unstated stator outline: 10 %."""
-    op = ch9_reference["A"].extra["results"]["unbalance_transient"]
+    op = ch9_reference["A"][0].extra["results"]["unbalance_transient"]
     coils = op["steady_coil_currents_A"]["AMB-A"]
     assert coils["+z"] == pytest.approx(11.2, rel=0.10)
     assert coils["+y"] == pytest.approx(4.0, rel=0.02)  # the bias current: no y load

@@ -114,10 +114,11 @@ class HeteropolarAMB:
             0,
         )
 
-    def coil_current(self, i_c: float) -> float:
-        """Current of a loop's coils for the control current i_c along the loop, A."""
+    def coil_current(self, i_c):
+        """Current of a loop's coils for the control current i_c along the loop (a number
+        or an array), A."""
         i = self.bias_current + i_c
-        return max(i, 0.0) if self.unipolar else i
+        return np.maximum(i, 0.0) if self.unipolar else i
 
     def state(self, y: float, z: float, i_cy: float, i_cz: float) -> HeteropolarState:
         """Solve the four loops for rotor displacement (y, z) m and control currents A."""

@@ -202,10 +202,7 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
     R = act.coil_resistance
     i_c = op.control_current_A
     if hetero:  # loops +y, +z, −y, −z
-        ib = act.bias_current
-        loops = np.vstack([ib + i_c[0], ib + i_c[1], ib - i_c[0], ib - i_c[1]])
-        if act.unipolar:  # the current that flows: a unipolar coil stops at zero
-            loops = np.maximum(loops, 0.0)
+        loops = act.coil_current(np.vstack([i_c[0], i_c[1], -i_c[0], -i_c[1]]))
     else:  # axes y, z
         loops = i_c
     coils_per_group = 2  # a loop's two pole coils; an axis's two coils in series

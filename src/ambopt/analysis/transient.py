@@ -654,7 +654,7 @@ def unbalance_metrics(
         if hasattr(act, "coil_current") and res.current.shape[0] >= 2 * b + 2:
             iy, iz = res.current[2 * b : 2 * b + 2][:, sel].mean(axis=1)
             coils[name] = {
-                loop: act.coil_current(float(v))
+                loop: float(act.coil_current(v))
                 for loop, v in (("+y", iy), ("+z", iz), ("-y", -iy), ("-z", -iz))
             }
     ran = res.ok  # a run that stopped early has no steady state to judge: null, not 0
