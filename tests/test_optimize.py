@@ -112,44 +112,207 @@ def _front(out: Path) -> list:
     return [(f["x"], f["objectives"]) for f in front]
 
 
-def test_killed_run_resumes_to_the_same_front(tmp_path):
-    """SIGKILL in the middle of a generation (evaluations take 5 ms), then --resume: the
-    final front equals that of an uninterrupted run with the same seed, and no finished
-    evaluation is computed twice."""
-    prob = _write(tmp_path, "zs", "analytic:zdt1", delay_s=0.005, population=16,
-                  generations=12, seed=3)  # fmt: skip
-    full, cut = tmp_path / "full", tmp_path / "cut"
-    p = _cli("optimize", str(prob), "--out", str(full))
-    assert p.wait(120) == 0, p.stderr.read()
-    p = _cli("optimize", str(prob), "--out", str(cut))
-    db = cut / "evaluations.sqlite"
-    t0 = time.time()
-    while time.time() - t0 < 60:
-        time.sleep(0.05)
-        if db.exists():
-            import sqlite3
-
-            try:
-                with sqlite3.connect(str(db)) as con:
-                    n = con.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
-            except sqlite3.OperationalError:
-                continue
-            if n >= 16 * 5 + 7:  # in the middle of generation 6
-                break
-    p.send_signal(signal.SIGKILL)
-    p.wait(30)
-    assert not (cut / "optimization.json").exists()
+def _count(db: Path) -> int:
     import sqlite3
 
     with sqlite3.connect(str(db)) as con:
-        n_before = con.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
-    assert 0 < n_before < 16 * 12
-    q = _cli("optimize", str(prob), "--out", str(cut), "--resume")
+        return int(con.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0])
+
+
+def _statuses(db: Path) -> set:
+    import sqlite3
+
+    with sqlite3.connect(str(db)) as con:
+        return {r[0] for r in con.execute("SELECT DISTINCT status FROM evaluations")}
+
+
+@pytest.fixture(scope="module")
+def zdt_run(tmp_path_factory):
+    """An uninterrupted seeded ZDT1 run (16 × 12, evaluations of 10 ms) to compare with."""
+    tmp = tmp_path_factory.mktemp("zdt_run")
+    prob = _write(tmp, "zs", "analytic:zdt1", delay_s=0.01, population=16, generations=12,
+                  seed=3)  # fmt: skip
+    full = tmp / "full"
+    p = _cli("optimize", str(prob), "--out", str(full))
+    assert p.wait(120) == 0, p.stderr.read()
+    return prob, full, json.loads((full / "optimization.json").read_text())["n_computed"]
+
+
+def _run_until(prob: Path, out: Path, n: int, *extra: str):
+    """Start a run and return it once its store holds at least ``n`` evaluations."""
+    p = _cli("optimize", str(prob), "--out", str(out), *extra)
+    db = out / "evaluations.sqlite"
+    t0 = time.time()
+    while time.time() - t0 < 90:
+        time.sleep(0.02)
+        try:
+            if db.exists() and _count(db) >= n:
+                return p
+        except Exception:  # the file being created
+            continue
+    p.kill()
+    raise AssertionError(f"the run did not reach {n} evaluations")
+
+
+@pytest.mark.parametrize("sig", ["SIGKILL", "SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_killed_or_interrupted_run_resumes_exactly(zdt_run, tmp_path, sig, workers):
+    """A signal at a seeded random point of a run (1 or 2 worker processes), then
+    --resume: the final front equals the uninterrupted run's, and no finished evaluation
+    is computed twice: the evaluations stored before the signal plus those the resume
+    computes are exactly those of the uninterrupted run.  SIGINT and SIGTERM stop the run
+    within a second (exit 130 / 143, saying where to resume); no worker outlives its
+    driver, a SIGKILLed one included."""
+    prob, full, n_full = zdt_run
+    rng = np.random.default_rng([ord(c) for c in sig + workers])
+    at = int(rng.integers(10, n_full - 20))
+    cut = tmp_path / "cut"
+    p = _run_until(prob, cut, at, "--workers", workers)
+    kids = subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True, text=True).stdout
+    t0 = time.time()
+    p.send_signal(getattr(signal, sig))
+    _out, err = p.communicate(timeout=30)
+    stopped_in = time.time() - t0
+    if sig != "SIGKILL":
+        assert p.returncode == {"SIGINT": 130, "SIGTERM": 143}[sig], err
+        assert stopped_in < 1.0 and "--resume" in err and "Traceback" not in err
+    time.sleep(0.7)  # a worker watches its parent every 0.5 s
+    alive = [k for k in kids.split() if Path(f"/proc/{k}").exists()
+             and "zombie" not in Path(f"/proc/{k}/status").read_text().lower()]  # fmt: skip
+    assert not alive, f"workers outlived the driver: {alive}"
+    n_before = _count(cut / "evaluations.sqlite")
+    assert at <= n_before < n_full
+    q = _cli("optimize", str(prob), "--out", str(cut), "--resume", "--workers", workers)
     _out, err = q.communicate(timeout=120)
     assert q.returncode == 0, err
     assert _front(cut) == _front(full)
-    total = json.loads((cut / "optimization.json").read_text())
-    assert total["n_computed"] <= 16 * 12 - n_before + 16  # at most one batch redone
+    resumed = json.loads((cut / "optimization.json").read_text())["n_computed"]
+    assert n_before + resumed == n_full
+
+
+def test_a_worker_killed_mid_run_is_replaced_and_its_design_retried(zdt_run, tmp_path):
+    """SIGKILL to one worker process breaks the pool: the pool is renewed and the designs
+    in flight are submitted again, never stored as failed designs; the run ends on the
+    uninterrupted front."""
+    prob, full, _n = zdt_run
+    out = tmp_path / "w"
+    p = _run_until(prob, out, 40, "--workers", "2")
+    ps = subprocess.run(["ps", "-o", "pid=,args=", "--ppid", str(p.pid)], capture_output=True,
+                        text=True).stdout  # fmt: skip
+    workers = [ln.split()[0] for ln in ps.splitlines() if "resource_tracker" not in ln]
+    assert workers
+    os.kill(int(workers[0]), signal.SIGKILL)
+    _out, err = p.communicate(timeout=120)
+    assert p.returncode == 0, err
+    assert _front(out) == _front(full)
+    assert _statuses(out / "evaluations.sqlite") <= {"ok", "infeasible"}
+
+
+def test_an_executor_that_keeps_failing_stops_the_run_keeping_what_finished(tmp_path):
+    """A design whose executor fails three times ends the run (ExecutorFailedError) instead
+    of being scored; the designs finished before it are stored, and a resume with a
+    healthy executor finishes the run on the front of an uninterrupted one."""
+    from concurrent.futures import Executor, Future
+    from concurrent.futures.process import BrokenProcessPool
+
+    from ambopt.optimize.run import ExecutorFailedError
+    from ambopt.optimize.store import Store
+
+    prob, base = load_problem(_write(tmp_path, "z", "analytic:zdt1", population=12,
+                                     generations=3))  # fmt: skip
+    ev = make_evaluator(prob, base)
+
+    class Breaking(Executor):
+        def __init__(self, fail_after: int) -> None:
+            self.n, self.fail_after, self.renewed = 0, fail_after, 0
+
+        def submit(self, fn, /, *args, **kwargs):
+            f: Future = Future()
+            self.n += 1
+            if self.n > self.fail_after and args[0] == self.victim:
+                f.set_exception(BrokenProcessPool("a worker died"))
+            else:
+                f.set_result(fn(*args, **kwargs))
+            return f
+
+    ex = Breaking(15)
+    ex.victim = None
+
+    def renew():
+        ex.renewed += 1
+        return ex
+
+    # the victim: the 16th design the run computes (found from an uninterrupted run)
+    ref = run_optimization(prob, ev, tmp_path / "ref", seed=3)
+    order = [d["x"] for d in Store(tmp_path / "ref" / "evaluations.sqlite").all()]
+    ex.victim = order[15]
+    with pytest.raises(ExecutorFailedError, match="failed 3 times"):
+        run_optimization(prob, ev, tmp_path / "r", ex, seed=3, renew=renew)
+    assert ex.renewed == 2
+    # stored: generation 1 and every design of generation 2 but the victim
+    first_two = [d for d in Store(tmp_path / "ref" / "evaluations.sqlite").all()
+                 if d["generation"] <= 2]  # fmt: skip
+    store = Store(tmp_path / "r" / "evaluations.sqlite")
+    kept = store.all()
+    store.close()
+    assert len(kept) == len(first_two) - 1 and ex.victim not in [d["x"] for d in kept]
+    assert all(d["status"] != "failed" for d in kept)
+    r = run_optimization(prob, ev, tmp_path / "r", seed=3, resume=True)
+    assert r.n_computed == ref.n_computed - len(kept)
+    assert np.array_equal(r.X, ref.X)
+
+
+def test_a_store_in_use_damaged_or_emptied_is_refused_and_left_untouched(zdt_run, tmp_path):
+    """A second run on a store in use; a truncated, zeroed, emptied or foreign file: each
+    exits 2 naming the file, with no traceback, and the file keeps its bytes."""
+    from ambopt.optimize.store import Store
+
+    prob, full, _n = zdt_run
+    held = tmp_path / "held"
+    shutil.copytree(full, held)
+    lock = Store(held / "evaluations.sqlite", lock=True)
+    try:
+        p = _cli("optimize", str(prob), "--out", str(held), "--resume")
+        _out, err = p.communicate(timeout=60)
+        assert p.returncode == 2 and "in use by another run" in err and "Traceback" not in err
+    finally:
+        lock.close()
+    good = (full / "evaluations.sqlite").read_bytes()
+    bad = {"truncated": good[: len(good) // 3], "zeroed": bytes(len(good)), "emptied": b"",
+           "foreign": b"not a database at all\n" * 100}  # fmt: skip
+    for name, data in bad.items():
+        d = tmp_path / name
+        d.mkdir()
+        (d / "evaluations.sqlite").write_bytes(data)
+        p = _cli("optimize", str(prob), "--out", str(d), "--resume")
+        _out, err = p.communicate(timeout=60)
+        assert p.returncode == 2, (name, err)
+        assert "evaluations.sqlite" in err and "Traceback" not in err, (name, err)
+        assert (d / "evaluations.sqlite").read_bytes() == data, name
+
+
+def test_a_resume_after_editing_the_base_config_is_refused(tmp_path):
+    """The stored settings hold the SHA-256 of the base config's content: after a value
+    of the base changes, --resume exits 2 naming it (and any other setting that
+    differs); a comment added to the base changes nothing and the resume goes on."""
+    for name in ("homb_opt_3600", "homb_opt_base"):
+        shutil.copy(ambopt.example_path(name), tmp_path / f"{name}.toml")
+    prob, base = tmp_path / "homb_opt_3600.toml", tmp_path / "homb_opt_base.toml"
+    out = tmp_path / "o"
+    args = ("optimize", str(prob), "--out", str(out), "--population", "4", "--generations", "1")
+    p = _cli(*args)
+    assert p.wait(300) == 0, p.stderr.read()
+    base.write_text(base.read_text() + "\n# a comment only\n")
+    p = _cli(*args, "--resume")
+    _out, err = p.communicate(timeout=300)
+    assert p.returncode == 0, err
+    text = base.read_text()
+    assert "density_kg_per_m3 = 7850.0" in text
+    base.write_text(text.replace("density_kg_per_m3 = 7850.0", "density_kg_per_m3 = 7800.0", 1))
+    p = _cli(*args, "--resume", "--seed", "9")
+    _out, err = p.communicate(timeout=300)
+    assert p.returncode == 2 and "Traceback" not in err
+    assert "base_config_sha256" in err and "seed (stored 1, now 9)" in err
 
 
 def test_dask_local_cluster_gives_the_local_front(tmp_path):
@@ -421,3 +584,201 @@ def test_inline_run_stores_each_design_before_the_next_and_resumes(tmp_path):
     ref = run_optimization(prob, ev, tmp_path / "ref", seed=3)
     assert r.n_computed == ref.n_computed - 26
     assert np.array_equal(r.X, ref.X)
+
+
+# ---------------------------------------------------------------- nothing unconverged scores
+def test_an_unconverged_static_equilibrium_is_infeasible_with_that_reason():
+    """Table 10's design A without catchers under a 40 kN static load, four times its load
+    capacity: there is no equilibrium, so the unbalance transient's start is not one, and
+    the design fails its operating stage saying so (not with the closed gap that
+    follows).  At its own 8 kN load the same design passes."""
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    from reproduce_ch9 import TABLE10
+
+    from ambopt.optimize.problem import ConstraintSpec
+
+    prob, base = load_problem(ambopt.example_path("hemb_opt_3600"))
+    keep = ConstraintSpec(name="excursion", key="unbalance_transient.max_excursion_ratio",
+                          limit=1e9)  # fmt: skip
+    over = {**prob.overrides, "catchers": [], "conventions": "reference",
+            "bearings.*.coil_drive": "unipolar"}  # fmt: skip
+    ev = Evaluator(prob.model_copy(update={"overrides": over, "constraints": [keep],
+                                           "objectives": prob.objectives[:1]}), base)  # fmt: skip
+    out = {}
+    for load in (8000.0, 40000.0):
+        e = ev([{**TABLE10["A"], "static_load": load}[v.name] for v in ev.problem.variables])
+        out[load] = e
+    assert out[8000.0].status == "ok" and out[8000.0].feasible
+    bad = out[40000.0]
+    assert not bad.feasible and bad.stage == "levitation"
+    assert "static equilibrium it starts from did not converge" in bad.reason
+    assert bad.extra["results"]["unbalance_transient"]["static_equilibrium_converged"] is False
+
+
+def test_a_transient_without_steady_state_does_not_score(homb_problem):
+    """Cut to 0.06 s, the unbalance transient of a feasible design has not settled (its
+    orbit changes by more than 1 % from one window to the next): the steady amplitude,
+    ratio and zone are null, the last window's amplitude is reported as such, and the
+    design fails its operating stage; at its default length it settles."""
+    prob, ev = homb_problem
+    x = [0.04, 5e-4, 0.018, 0.036, 0.002, 0.002, 54, 0.09, 43.387, 0.769]
+    over = {**prob.overrides, "transient.unbalance.duration_s": 0.06}
+    e = Evaluator(prob.model_copy(update={"overrides": over}), ev.base_path)(x)
+    u = e.extra["results"]["unbalance_transient"]
+    assert u["status"] == "ok" and u["steady_state_reached"] is False
+    assert u["steady_amplitude_m"] is None and u["zone"] is None
+    assert u["clearance_ratio"] is None and u["final_window_amplitude_m"] > 0
+    assert not e.feasible and "no steady state" in e.reason and e.stage == "levitation"
+    assert ev(x).extra["results"]["unbalance_transient"]["steady_state_reached"] is True
+
+
+def test_a_nan_loss_component_makes_the_total_nan():
+    """The total used to sum only the finite components, so a failed core-loss model
+    scored as a lower loss; a component skipped for want of data is not summed."""
+    from ambopt.analysis.power import BearingLoss
+
+    comp = {"ohmic": 10.0, "stator_core": float("nan"), "windage": 2.0}
+    assert np.isnan(BearingLoss("a", "heteropolar", comp, [], {}).total)
+    skipped = BearingLoss("a", "heteropolar", comp, [], {"skipped_components": ["stator_core"]})
+    assert skipped.total == 12.0
+
+
+# ---------------------------------------------------------------- problem files at load time
+def _mutated(name: str, edit) -> list[str]:
+    """The load-time problems of a shipped problem after ``edit(data)``."""
+    import copy
+    import tomllib
+
+    from ambopt.optimize.problem import ProblemConfig, check_against_base
+
+    path = Path(ambopt.example_path(name))
+    data = copy.deepcopy(tomllib.loads(path.read_text()))
+    edit(data)
+    prob = ProblemConfig.model_validate(data)
+    base = Path(ambopt.example_path(prob.base))
+    return check_against_base(prob, base)
+
+
+def _set(group: str, i: int, **kw):
+    def edit(d):
+        d[group][i].update(kw)
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    ("name", "edit", "says"),
+    [
+        ("homb_opt_3600", _set("objectives", 1, key="unbalance_transient.steady_amplitud_m"),
+         ["objectives.1.key: no stage", "nearest: unbalance_transient.steady_amplitude_m"]),
+        ("hemb_opt_3600", _set("constraints", 0, key="bearings.*.constraints.magnet_arc.violation"),
+         ["constraints.0.key", "constraints are coil_length"]),
+        ("homb_opt_3600", _set("objectives", 0, key="bearings.AMB-X.mass_kg"),
+         ["objectives.0.key", "bearings are AMB-A, AMB-B"]),
+        ("homb_opt_3600", _set("objectives", 1, key="unbalance_transient.zone"),
+         ["objectives.1.key", "is a text"]),
+        ("hemb_opt_3600", _set("constraints", 5, key="levitation.lift_margin_m"),
+         ["constraints.5.key", 'op = "true" needs true or false']),
+        ("homb_opt_3600", _set("variables", 0, paths=["bearings.*.geometry.pole_lenght_m"]),
+         ["variables.0.paths", "no field 'pole_lenght_m' (nearest: pole_length_m"]),
+        ("homb_opt_3600", _set("variables", 1, lower=-0.001),
+         ["variables.1.lower: -0.001 is outside the range of bearings.*.air_gap_m",
+          "greater than 0"]),
+        ("hemb_opt_3600", _set("variables", 1, type="float"),
+         ["variables.1.type", "takes an integer"]),
+        ("hemb_opt_3600", _set("variables", 0, type="int"),
+         ["variables.0.type", "takes a float"]),
+        ("homb_opt_3600", lambda d: d["derived"][0].update(paths=["transient.levitation.start_m"]),
+         ["derived.0.paths", "no field 'start_m'"]),
+        ("homb_opt_3600", lambda d: d["overrides"].update({"operating.speed": 1.0}),
+         ["overrides: operating.speed:", "nearest: n_speeds, speed_rpm"]),
+        ("homb_opt_3600", lambda d: d["overrides"].update({"operating.speed_rpm": -5.0}),
+         ["with the overrides: operating.speed_rpm"]),
+    ],
+)  # fmt: skip
+def test_problem_keys_paths_and_bounds_are_checked_at_load(name, edit, says):
+    """Each refused before the first evaluation, naming the field, with the valid range,
+    kind or nearest keys; the shipped problems themselves load clean."""
+    problems = _mutated(name, edit)
+    text = "\n".join(problems)
+    assert all(s in text for s in says), text
+    assert len(problems) == 1, text
+    assert _mutated(name, lambda d: None) == []
+
+
+def test_a_key_no_stage_produces_exits_2_before_any_evaluation(tmp_path):
+    text = Path(ambopt.example_path("homb_opt_3600")).read_text()
+    text = text.replace(
+        'base = "homb_opt_base"', f'base = "{ambopt.example_path("homb_opt_base")}"'
+    )
+    f = tmp_path / "p.toml"
+    f.write_text(text.replace("power_loss_W.total", "power_loss_W.totl"))
+    cmd = [sys.executable, "-m", "ambopt", "optimize", str(f), "--out", str(tmp_path / "o")]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert "no stage produces 'power_loss_W.totl'; nearest: power_loss_W.total" in p.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_declared_results_keys_are_what_the_stages_produce():
+    """Designs of the three shipped problem families run through every stage: each key
+    they produce (lists of named items as '{bearing}' / '{constraint}') is declared in
+    ``optimize.keys`` with its kind, and every declared key is produced by one of them
+    (the conditional ones by the two-stage problem or the heteropolar bearings)."""
+    from ambopt.optimize.keys import ACTUATOR_CONSTRAINTS, CONDITIONAL, declared_keys
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+
+    def flat(d, pre, out):
+        if isinstance(d, dict):
+            for k, v in d.items():
+                if pre == "unbalance_transient.steady_coil_currents_A":
+                    k = "{bearing}"
+                flat(v, f"{pre}.{k}" if pre else k, out)
+        elif isinstance(d, list) and d and all(isinstance(x, dict) for x in d):
+            for x in d:
+                flat(
+                    x, pre + (".{constraint}" if pre.endswith("constraints") else ".{bearing}"), out
+                )
+        else:
+            kind = ("bool" if isinstance(d, bool) else "num" if isinstance(d, int | float)
+                    else "str" if isinstance(d, str) else None)  # fmt: skip
+            out[pre] = out.get(pre) or kind
+        return out
+
+    from reproduce_ch9 import TABLE10
+
+    from ambopt.optimize.problem import ConstraintSpec
+
+    # every stage for the heteropolar design; the homopolar ones up to the losses (the
+    # thermal sector model is the heteropolar stator's)
+    upto = {"hemb": [ConstraintSpec(name="sens", key="sensitivity.peak", limit=1e9)],
+            "homb": [ConstraintSpec(name="loss", key="power_loss_W.total", limit=1e9)]}  # fmt: skip
+    homb = [0.04, 5e-4, 0.018, 0.036, 0.002, 0.002, 54, 0.09, 43.387, 0.769]
+    produced: dict[str, str | None] = {}
+    names: dict[str, set] = {}
+    for problem, x, over in (
+        ("homb_opt_3600", homb, {}),
+        ("homb_opt_2stage_3600", [*homb, 43.387, 0.769], {}),
+        ("hemb_opt_3600", None, {"conventions": "reference", "bearings.*.coil_drive": "unipolar"}),
+    ):  # fmt: skip
+        prob, base = load_problem(ambopt.example_path(problem))
+        prob = prob.model_copy(update={"overrides": {**prob.overrides, **over},
+                                       "constraints": upto[problem[:4]]})  # fmt: skip
+        ev = Evaluator(prob, base)
+        x = x or [TABLE10["A"][v.name] for v in prob.variables]
+        e = ev(x)
+        assert e.status == "ok", (problem, e.reason)
+        res = dict(e.extra["results"])
+        res.pop("variables")
+        ev._stage_geometry(x, {}, res, {})  # the bearings section (not kept in extra)
+        flat(res, "", produced)
+        for b in res["bearings"]:
+            names.setdefault(b["type"], set()).update(c["name"] for c in b["constraints"])
+    declared = declared_keys()
+    for k, kind in produced.items():
+        assert k in declared, f"{k} is produced but not declared"
+        assert kind is None or kind == declared[k], (k, kind, declared[k])
+    assert set(declared) - set(produced) <= CONDITIONAL
+    for t, got in names.items():
+        assert got <= set(ACTUATOR_CONSTRAINTS[t]), (t, got)

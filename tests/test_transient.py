@@ -9,6 +9,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -330,3 +331,39 @@ def test_a_stopped_unbalance_transient_reports_null_not_zone_a():
     assert s["steady_amplitude_m"] is None and s["clearance_ratio"] is None
     assert s["zone"] is None and s["steady_state_reached"] is False
     assert s["max_displacement_m"] > 0
+
+
+def test_static_equilibrium_converges_where_the_plain_iteration_crawls():
+    """Table 10's design B (unipolar coils, 8 kN): the plain fixed-point iteration
+    contracts by 0.79 per step and had not reached 1e-12 in its 60 steps, so the design
+    was recorded as unconverged.  The Anderson-mixed solve converges, and its state is the
+    fixed point that 400 plain steps reach (to 1e-9 of the state's largest entry; the
+    plain steps' own error after 400 steps is 0.79^400 ≈ 1e-41 of the first), and it
+    satisfies the nonlinear equilibrium A x + b + B u(x) = 0 row by row."""
+    from dataclasses import replace
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    from reproduce_ch9 import evaluate
+
+    ev, _ = evaluate("B", "reference", drive="unipolar")
+    from reproduce_ch9 import TABLE10
+
+    cfg = ev.config([TABLE10["B"][v.name] for v in ev.problem.variables])
+    plant = T.plant_for(ambopt.build_system(cfg), "fast")
+    flags = T.Flags.of_model(cfg.transient.model)
+    xe, ok = T.static_equilibrium(plant, flags, 3600.0)
+    assert ok
+    sp = T.Speed.rpm(3600.0)
+    A = plant.A0 + sp.omega0 * plant.A1
+    solve = T._equilibrated_lstsq(A)
+    fl = replace(flags, amplifier_limits=False)
+    x = solve(-plant.B[:, -1])
+    for _ in range(400):
+        u, _ = T.py_inputs(plant, 0.0, x, fl, sp, dynamic=False)
+        u[-1] = 0.0
+        x = solve(-(plant.B[:, -1] + plant.B @ u))
+    assert np.max(np.abs(xe - x)) <= 1e-9 * np.max(np.abs(x))
+    u, _ = T.py_inputs(plant, 0.0, xe, fl, sp, dynamic=False)
+    res = A @ xe + plant.B @ u
+    scale = np.abs(A).max(axis=1) * np.abs(xe).max() + np.abs(plant.B).max(axis=1)
+    assert np.all(np.abs(res) <= 1e-8 * scale)

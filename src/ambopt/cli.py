@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -108,7 +110,8 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def _executor(args: argparse.Namespace):
     """The evaluation executor: Dask (--scheduler), a process pool (--workers > 1) or
-    inline.  Returns (executor, closer)."""
+    inline.  Returns (executor, renew, close): ``renew`` replaces a broken pool (None when
+    the executor heals itself or cannot break), ``close`` ends whichever is current."""
     from .optimize.run import InlineExecutor
 
     if args.scheduler:
@@ -118,28 +121,31 @@ def _executor(args: argparse.Namespace):
             raise UsageError("--scheduler needs dask[distributed] (pip install "
                              "'ambopt[cluster]')") from None  # fmt: skip
         client = Client(args.scheduler)
-        return client.get_executor(), client.close
+        return client.get_executor(), None, client.close
     workers = 1 if args.workers is None else args.workers
     if workers < 1:
         raise UsageError(f"--workers must be >= 1 (got {workers})")
     if workers == 1:
-        return InlineExecutor(), lambda: None
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+        return InlineExecutor(), None, lambda: None
+    from .optimize.workers import LocalPool
 
-    # one BLAS thread per worker: N workers with N threads each on N cores oversubscribe
-    # and run the small dense algebra of an evaluation 2-3x slower (measured); fresh
-    # (spawned) workers read these at their NumPy import
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
-    ctx = multiprocessing.get_context("spawn")
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
-    return ex, lambda: ex.shutdown(cancel_futures=True)
+    pool = LocalPool(workers)
+    return pool.current, pool.renew, pool.close
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C, so that both stop a run the same way
+    (every finished evaluation is already stored)."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise _Terminated
 
 
 def _cmd_optimize(args: argparse.Namespace) -> int:
     from .optimize.problem import load_problem
-    from .optimize.run import make_evaluator, run_optimization
+    from .optimize.run import ExecutorFailedError, make_evaluator, run_optimization
+    from .optimize.store import StoreError
     from .report.optimization import write_run
 
     prob, base = load_problem(args.problem)
@@ -149,7 +155,7 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
             raise UsageError(f"--{name} must be >= {4 if name == 'population' else 1}")
     out = _out_dir(args.out, prob.name)
     evaluator = make_evaluator(prob, base)
-    executor, close = _executor(args)
+    executor, renew, close = _executor(args)
     gens = args.generations or prob.algorithm.generations
     tty = sys.stderr.isatty()
 
@@ -174,13 +180,23 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
         result = run_optimization(
             prob, evaluator, out, executor, algorithm=args.algorithm,
             population=args.population, generations=args.generations, seed=args.seed,
-            resume=args.resume, on_progress=progress, on_generation=generation,
+            resume=args.resume, renew=renew, on_progress=progress, on_generation=generation,
         )  # fmt: skip
-    except FileExistsError as exc:
+    except (FileExistsError, StoreError) as exc:
         raise UsageError(str(exc)) from None
     except ValueError as exc:
         if str(exc).startswith("resume"):
             raise UsageError(str(exc)) from None
+        raise
+    except ExecutorFailedError as exc:
+        print(f"ambopt: {exc}; every finished evaluation is stored in {out}: continue with "
+              "--resume", file=sys.stderr)  # fmt: skip
+        return 1
+    except KeyboardInterrupt:
+        close()
+        again = f"ambopt optimize {args.problem} --out {out} --resume"
+        print(f"ambopt: stopped; every finished evaluation is stored in {out}: continue with "
+              f"`{again}`", file=sys.stderr)  # fmt: skip
         raise
     finally:
         close()
@@ -228,6 +244,8 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `ambopt` command; returns the exit code."""
     args = _parser().parse_args(argv)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
     try:
         return int(args.func(args))
     except ConfigError as exc:
@@ -241,9 +259,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"ambopt: cannot build or analyse the model: {exc}", file=sys.stderr)
         return 2
+    except _Terminated:
+        print("ambopt: terminated", file=sys.stderr)
+        return 143  # 128 + SIGTERM
     except KeyboardInterrupt:
         print("ambopt: interrupted", file=sys.stderr)
-        return 130
+        return 130  # 128 + SIGINT
     except Exception as exc:  # an internal error: say so plainly, traceback on request
         if os.environ.get("AMBOPT_DEBUG"):
             raise
@@ -253,6 +274,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 1
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

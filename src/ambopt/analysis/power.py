@@ -74,9 +74,15 @@ class BearingLoss:
     details: dict[str, Any]
 
     @property
+    def skipped(self) -> tuple[str, ...]:
+        """Components not computed for want of data (NaN in ``components``, not summed)."""
+        return tuple(self.details.get("skipped_components", ()))
+
+    @property
     def total(self) -> float:
-        """Sum of the finite components, W."""
-        return float(sum(v for v in self.components.values() if math.isfinite(v)))
+        """Sum of the computed components, W: NaN when any of them is not finite (a NaN
+        core loss must not vanish from the total)."""
+        return float(sum(v for k, v in self.components.items() if k not in self.skipped))
 
 
 def operating_point(system, study=None) -> list[OperatingPoint]:
@@ -264,6 +270,10 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
         det["stator_volume_m3"] = dims["stator_volume"]
     else:
         det["rotor_and_stator_skipped"] = "needs the bearing's geometry"
+    skipped = ["ohmic"] if "ohmic_skipped" in det else []
+    if "rotor_and_stator_skipped" in det:
+        skipped += [c for c in COMPONENTS if c != "ohmic"]
+    det["skipped_components"] = skipped
     return BearingLoss(bm.name, "heteropolar" if hetero else "homopolar", comp, coil_loss, det)
 
 
@@ -285,10 +295,14 @@ def power_loss(system, study=None) -> tuple[list[BearingLoss], dict[str, Any]]:
         if bm.actuator is not None and bm.name in ops
     ]
     section: dict[str, Any] = {}
-    for c in COMPONENTS:
-        vals = [b.components[c] for b in items if math.isfinite(b.components[c])]
+    for c in COMPONENTS:  # None when no bearing computed it; NaN (null) when one failed
+        vals = [b.components[c] for b in items if c not in b.skipped]
         section[c] = float(sum(vals)) if vals else None
     section["total"] = float(sum(b.total for b in items))
+    bad = sorted({f"{b.bearing}.{c}" for b in items for c, v in b.components.items()
+                  if c not in b.skipped and not math.isfinite(v)})  # fmt: skip
+    if bad:
+        section["non_finite_components"] = bad
     section["ohmic_current"] = settings.ohmic_current
     section["per_bearing"] = [
         {"bearing": b.bearing, "type": b.type, **b.components, "total": b.total,

@@ -258,10 +258,18 @@ def _equilibrated_lstsq(A: NDArray):
 
 
 def static_equilibrium(
-    plant: TransientPlant, flags: Flags, speed_rpm: float = 0.0, max_iter: int = 60
+    plant: TransientPlant, flags: Flags, speed_rpm: float = 0.0, max_iter: int = 200
 ) -> tuple[NDArray, bool]:
-    """Static equilibrium under gravity and static loads (fixed point on the nonlinear
-    corrections): returns (state, converged)."""
+    """Static equilibrium under gravity and static loads: returns (state, converged).
+
+    The fixed point x = G(x) = A⁻¹(−b − B u(x)) of the nonlinear corrections u (bearing
+    forces, catcher contact), accelerated by Anderson mixing of depth 5 (Walker & Ni 2011,
+    type II).  The plain iteration contracts by the ratio of the nonlinear to the linear
+    bearing stiffness, which nears 1 for a strongly saturated or unipolar bearing (0.79 per
+    step measured on the reference's ch. 9 design B: 110 steps to 1e-12), where the
+    mixing takes about 15.  A mixed step that the model cannot evaluate (a closed gap)
+    restarts the history from the last plain step.  Converged: max|G(x) − x| at most
+    1e-12 of max|G(x)|."""
     sp = Speed.rpm(speed_rpm)
     A = plant.A0 + sp.omega0 * plant.A1
     b = plant.B[:, -1]
@@ -270,18 +278,43 @@ def static_equilibrium(
     x = solve(-b)
     if not (flags_s.forces or flags_s.catchers):
         return x, True
-    for _ in range(max_iter):
+
+    def G(xk: NDArray) -> NDArray | None:
         try:
-            u, _ = py_inputs(plant, 0.0, x, flags_s, sp, dynamic=False)
+            u, _ = py_inputs(plant, 0.0, xk, flags_s, sp, dynamic=False)
         except (ValueError, RuntimeError):
-            return x, False
+            return None
         u[-1] = 0.0
-        xn = solve(-(b + plant.B @ u))
-        if not np.all(np.isfinite(xn)):
-            return x, False
-        if np.max(np.abs(xn - x)) <= 1e-12 * max(np.max(np.abs(xn)), 1e-30):
-            return xn, True
-        x = xn
+        g = solve(-(b + plant.B @ u))
+        return g if np.all(np.isfinite(g)) else None
+
+    depth = 5
+    xs: list[NDArray] = []  # iterates and their residuals f = G(x) − x (the history)
+    fs: list[NDArray] = []
+    last_plain = x
+    for _ in range(max_iter):
+        g = G(x)
+        if g is None:
+            if not xs:  # a plain step failed: no equilibrium reachable
+                return x, False
+            x, xs, fs = last_plain, [], []  # restart from the last plain iterate
+            continue
+        f = g - x
+        if np.max(np.abs(f)) <= 1e-12 * max(np.max(np.abs(g)), 1e-30):
+            return g, True
+        xs.append(x)
+        fs.append(f)
+        if len(xs) > depth + 1:
+            xs.pop(0)
+            fs.pop(0)
+        last_plain = g
+        if len(fs) < 2:
+            x = g
+            continue
+        dF = np.column_stack([fs[i + 1] - fs[i] for i in range(len(fs) - 1)])
+        dX = np.column_stack([xs[i + 1] - xs[i] for i in range(len(xs) - 1)])
+        gamma = np.linalg.lstsq(dF, f, rcond=None)[0]
+        x = g - (dX + dF) @ gamma
     return x, False
 
 
@@ -658,22 +691,27 @@ def unbalance_metrics(
                 for loop, v in (("+y", iy), ("+z", iz), ("-y", -iy), ("-z", -iz))
             }
     ran = res.ok  # a run that stopped early has no steady state to judge: null, not 0
+    # a run whose orbit still changes by more than 1 % from one window to the next has no
+    # steady amplitude either: the steady values and the zone are null, and the last
+    # window's amplitude is reported as what it is
+    valid = ran and steady
     return {
         "status": res.status,
         "method": res.method,
         "model": res.model,
         "speed_rpm": speed_rpm,
         "duration_s": float(res.time_s[-1]),
-        "steady_amplitude_m": max(amps) if ran else None,
-        "steady_amplitude_per_bearing_m": amps if ran else None,
-        "steady_state_reached": steady and ran,
+        "steady_amplitude_m": max(amps) if valid else None,
+        "steady_amplitude_per_bearing_m": amps if valid else None,
+        "steady_state_reached": valid,
+        "final_window_amplitude_m": max(amps) if ran else None,
         "max_displacement_m": dmax,
         "min_clearance_m": min_clearance,
         # ISO 14839-2 judges the vibration: the steady 0-peak amplitude about the orbit's
         # centre, not the static sag under gravity and static loads (that is in
         # max_excursion_ratio, the share of the clearance the rotor ever uses)
-        "clearance_ratio": max(amps) / min_clearance if ran else None,
-        "zone": iso14839_2_zone(max(amps), min_clearance) if ran else None,
+        "clearance_ratio": max(amps) / min_clearance if valid else None,
+        "zone": iso14839_2_zone(max(amps), min_clearance) if valid else None,
         "max_excursion_ratio": dmax / min_clearance,
         # heteropolar bearings: mean coil current of the +y, +z, −y, −z loops over the
         # steady window (I_b ± i_c, clipped at zero for a unipolar drive)

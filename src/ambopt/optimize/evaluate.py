@@ -18,6 +18,8 @@ recorded.  The function never raises.
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
 import math
 import time
 import tomllib
@@ -107,6 +109,13 @@ class Evaluator:
                 data = _set_paths(data, self._expand(data, self.problem.overrides), "overrides")
             self._base = data
         return self._base
+
+    def fingerprint(self) -> dict[str, str]:
+        """The SHA-256 of the base config's content with the problem's overrides (its
+        parsed TOML as canonical JSON: an edited value changes it, a comment does not);
+        part of a run's settings, so that a resume after an edit is refused."""
+        text = json.dumps(self.base_data(), sort_keys=True, separators=(",", ":"))
+        return {"base_config_sha256": hashlib.sha256(text.encode()).hexdigest()}
 
     @staticmethod
     def _expand(data: dict[str, Any], paths: dict[str, Any]) -> dict[str, Any]:
@@ -322,7 +331,19 @@ class Evaluator:
         study = trn.unbalance_transient(ctx["system"], self._plant(ctx, "system"))
         ctx["unbalance_study"] = study
         results["unbalance_transient"] = _scalars(study.summary)
-        _require_ok(study.summary, "unbalance transient")
+        summ = study.summary
+        if not summ.get("static_equilibrium_converged", True):  # the root cause comes first
+            raise TransientFailedError(
+                "unbalance transient: the static equilibrium it starts from did not converge "
+                "(no equilibrium under gravity and the static loads)"
+            )
+        _require_ok(summ, "unbalance transient")
+        if not summ.get("steady_state_reached", False):
+            raise TransientFailedError(
+                "unbalance transient: no steady state (the orbit still changes by more than "
+                f"1 % between the last two windows of the {summ.get('duration_s', 0):.3g} s "
+                "run); lengthen transient.unbalance.duration_s"
+            )
 
     def _stage_losses(self, x, ctx, results, extra) -> None:
         from ..analysis.power import power_loss
@@ -330,6 +351,8 @@ class Evaluator:
         items, sec = power_loss(ctx["system"], ctx.get("unbalance_study"))
         ctx["loss_items"] = items
         results["power_loss_W"] = {k: v for k, v in sec.items() if k != "per_bearing"}
+        if sec.get("non_finite_components"):
+            raise ValueError(f"losses: non-finite {', '.join(sec['non_finite_components'])}")
 
     def _stage_thermal(self, x, ctx, results, extra) -> None:
         from ..analysis.power import thermal

@@ -276,4 +276,87 @@ def load_problem(path: str | Path) -> tuple[ProblemConfig, Path]:
         except (KeyError, ValueError, FileNotFoundError):
             msg = f"base: no config {prob.base!r} (a file or an example)"
             raise ConfigError(src, [msg]) from None
+    problems = check_against_base(prob, base)
+    if problems:
+        raise ConfigError(src, problems)
     return prob, base
+
+
+def check_against_base(prob: ProblemConfig, base: Path) -> list[str]:
+    """What of a problem its base config and the stages cannot take, one line each: a
+    variable, derived or override path that no config field has; a bound outside the
+    field's own range (the value times ``scale``); a float variable on an integer field, an
+    integer one on a float field (without a ``scale``: the grid step), or a number on a
+    switch or name; an objective or constraint key that no stage produces (with the
+    nearest keys), or of the wrong kind (objectives and ``<=``/``>=`` need numbers,
+    ``op = "true"`` a boolean).  The base with the overrides must be a valid config."""
+    from ..config.fields import field_at
+    from ..config.loader import _set_paths, parse_config
+    from .evaluate import Evaluator
+    from .keys import check_key
+
+    try:
+        data = tomllib.loads(base.read_text(encoding="utf-8"))
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        return [f"base: {base}: {exc}"]
+    out: list[str] = []
+    for path in prob.overrides:
+        f = field_at(path, data)
+        if isinstance(f, str):
+            out.append(f"overrides: {f}")
+    if out:
+        return out
+    try:
+        data = _set_paths(data, Evaluator._expand(data, prob.overrides), "overrides")
+        parse_config(data, str(base))
+    except ConfigError as exc:
+        return [f"base {base.name} with the overrides: {p}" for p in exc.problems]
+    for i, v in enumerate(prob.variables):
+        for path in v.paths:
+            f = field_at(path, data)
+            if isinstance(f, str):
+                out.append(f"variables.{i}.paths: {f}")
+                continue
+            if f.kind not in (int, float):
+                out.append(f"variables.{i}.paths: {path} is not a number field")
+                continue
+            if f.kind is int and (v.type == "float" or v.scale != 1.0):
+                out.append(f"variables.{i}.type: {path} takes an integer: use type = \"int\" "
+                           "and no scale")  # fmt: skip
+                continue
+            if f.kind is float and v.type == "int" and v.scale == 1.0:
+                out.append(f"variables.{i}.type: {path} takes a float: use type = \"float\", "
+                           "or give a scale (the step of an integer grid)")  # fmt: skip
+                continue
+            for end in ("lower", "upper"):
+                b = getattr(v, end)
+                val = (round(b) if v.type == "int" else b) * v.scale
+                val = int(val) if f.kind is int else float(val)
+                why = f.check(val)
+                if why:
+                    shown = f"{b:g}" + (f" × scale {v.scale:g}" if v.scale != 1.0 else "")
+                    out.append(f"variables.{i}.{end}: {shown} is outside the range of "
+                               f"{path}: {why}")  # fmt: skip
+    for i, d in enumerate(prob.derived):
+        for path in d.paths:
+            f = field_at(path, data)
+            if isinstance(f, str):
+                out.append(f"derived.{i}.paths: {f}")
+            elif f.kind not in (float, int):
+                out.append(f"derived.{i}.paths: {path} is not a number field")
+    bearings = [b for b in data.get("bearings", []) if isinstance(b, dict)]
+    for group, items in (("objectives", prob.objectives), ("constraints", prob.constraints)):
+        for i, o in enumerate(items):
+            if o.key.startswith("variables."):
+                continue  # checked against the variables by the model
+            kind, why = check_key(o.key, bearings)
+            if kind is None:
+                out.append(f"{group}.{i}.key: {why}")
+                continue
+            need = "bool" if getattr(o, "op", "") == "true" else "num"
+            if kind != need:
+                what = {"num": "a number", "bool": "true or false", "str": "a text"}
+                needs = ('op = "true" needs true or false' if need == "bool"
+                         else "an objective or a <=/>= constraint needs a number")  # fmt: skip
+                out.append(f"{group}.{i}.key: {o.key!r} is {what[kind]}; {needs}")
+    return out

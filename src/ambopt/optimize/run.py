@@ -13,6 +13,7 @@ stored evaluations and continues after the last one.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
@@ -26,9 +27,17 @@ from pymoo.core.problem import Problem
 
 from .evaluate import Evaluation, Evaluator
 from .problem import ProblemConfig
-from .store import Store, design_key
+from .store import Store, StoreError, design_key
 
-__all__ = ["InlineExecutor", "RunResult", "make_evaluator", "run_optimization"]
+__all__ = [
+    "ExecutorFailedError",
+    "InlineExecutor",
+    "RunResult",
+    "executor_failure",
+    "make_evaluator",
+    "run_optimization",
+    "run_settings",
+]
 
 
 class InlineExecutor(Executor):
@@ -45,23 +54,87 @@ class InlineExecutor(Executor):
         return f
 
 
-def _completed(executor: Executor, evaluator, X: np.ndarray, todo: dict[int, str]):
+class ExecutorFailedError(RuntimeError):
+    """The executor kept failing on a design (a pool that breaks again and again, workers
+    that die); every evaluation finished before it is in the store."""
+
+
+#: attempts of a design whose executor fails (a worker killed, a pool broken, a lost Dask
+#: worker) before the run stops: a design that kills its worker each time ends the run
+#: instead of being scored
+MAX_ATTEMPTS = 3
+
+
+def executor_failure(exc: BaseException) -> bool:
+    """True for a failure of the executor rather than of the evaluation: a broken process
+    pool, a cancelled future, a lost Dask worker or connection.  (``Evaluator`` never
+    raises, so what else comes out of a future is the evaluation's own error.)"""
+    from concurrent.futures import BrokenExecutor, CancelledError
+
+    if isinstance(exc, BrokenExecutor | CancelledError):
+        return True
+    mod = type(exc).__module__ or ""
+    return mod.startswith(("distributed", "dask")) or type(exc).__name__ in (
+        "KilledWorker", "CommClosedError", "FutureCancelledError", "WorkerLostError",
+    )  # fmt: skip
+
+
+class _Executors:
+    """The run's executor, renewed (``renew``) when a process pool breaks."""
+
+    def __init__(self, executor: Executor, renew: Callable[[], Executor] | None) -> None:
+        self.current = executor
+        self._renew = renew
+
+    def renew(self, why: BaseException) -> None:
+        if self._renew is None:
+            raise ExecutorFailedError(f"the executor broke ({type(why).__name__}: {why}) and "
+                                  "cannot be renewed") from why  # fmt: skip
+        self.current = self._renew()
+
+
+def _completed(pool: _Executors, evaluator, X: np.ndarray, todo: dict[int, str]):
     """Yield (index, evaluation, exception) as designs finish: inline, one at a time (the
     caller stores each before the next starts); otherwise all submitted, in completion
-    order.  A KeyboardInterrupt or SystemExit is not caught."""
-    if isinstance(executor, InlineExecutor):
+    order.  A design whose executor fails is submitted again (to a renewed pool when the
+    pool broke), at most ``MAX_ATTEMPTS`` times in all; it is never yielded as a failed
+    design.  A KeyboardInterrupt or SystemExit is not caught."""
+    if isinstance(pool.current, InlineExecutor):
         for i in todo:
             try:
                 yield i, evaluator([float(v) for v in X[i]]), None
             except Exception as exc:  # recorded as a failed design
                 yield i, None, exc
         return
-    futures = {executor.submit(evaluator, [float(v) for v in X[i]]): i for i in todo}
-    for f in as_completed(futures):
-        try:
-            yield futures[f], f.result(), None
-        except Exception as exc:  # recorded as a failed design
-            yield futures[f], None, exc
+    pending = list(todo)
+    attempts = dict.fromkeys(pending, 0)
+    while pending:
+        futures = {pool.current.submit(evaluator, [float(v) for v in X[i]]): i for i in pending}
+        again, broken = [], None
+        for f in as_completed(futures):
+            i = futures[f]
+            try:
+                ev = f.result()
+            except Exception as exc:
+                if not executor_failure(exc):
+                    yield i, None, exc  # the evaluation's own error: a failed design
+                    continue
+                attempts[i] += 1
+                if attempts[i] >= MAX_ATTEMPTS:
+                    raise ExecutorFailedError(
+                        f"the executor failed {attempts[i]} times on one design "
+                        f"({type(exc).__name__}: {exc})"
+                    ) from exc
+                again.append(i)
+                from concurrent.futures import BrokenExecutor
+
+                if isinstance(exc, BrokenExecutor):
+                    broken = exc
+                continue
+            yield i, ev, None
+        if broken is not None:
+            pool.renew(broken)
+        pending = again
 
 
 def make_evaluator(problem: ProblemConfig, base: str | Path):
@@ -195,17 +268,26 @@ def run_optimization(
     generations: int | None = None,
     seed: int | None = None,
     resume: bool = False,
+    renew: Callable[[], Executor] | None = None,
     on_progress: Callable[[int, int], None] | None = None,
     on_generation: Callable[[dict[str, Any]], None] | None = None,
 ) -> RunResult:
     """Run (or resume) an optimization; see the module docstring.
+
+    ``renew`` makes a new executor when ``executor`` (a process pool) breaks.  The store is
+    locked while the run goes on and closed however the run ends.
 
     Raises
     ------
     FileExistsError
         When ``out_dir`` already holds a run and ``resume`` is False.
     ValueError
-        When resuming a run of another problem or with other settings.
+        When resuming a run of another problem or with other settings (the message names
+        each setting that differs).
+    StoreError
+        When the store is in use by another run, or is damaged or empty.
+    ExecutorFailedError
+        When the executor fails ``MAX_ATTEMPTS`` times on one design.
     """
     a = problem.algorithm
     name = algorithm or a.name
@@ -216,16 +298,65 @@ def run_optimization(
     db_path = out / "evaluations.sqlite"
     if db_path.exists() and not resume:
         raise FileExistsError(f"{db_path} exists: pass --resume to continue it, or another --out")
-    store = Store(db_path)
-    settings = {"problem": problem.model_dump(mode="json"), "algorithm": name,
-                "population": pop, "generations": n_gen, "seed": seed}  # fmt: skip
-    old = store.meta("settings")
-    if old is not None and old != settings:
+    existed = db_path.exists()  # a --resume with nothing to resume starts the run
+    store = Store(db_path, lock=True)
+    try:
+        return _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed,
+                    existed, on_progress, on_generation)  # fmt: skip
+    finally:
         store.close()
-        raise ValueError("resume: the stored run has other settings (problem, algorithm, "
-                         "population, generations or seed)")  # fmt: skip
-    store.set_meta("settings", settings)
-    executor = executor or InlineExecutor()
+
+
+def run_settings(problem: ProblemConfig, evaluator, name: str, pop: int, seed: int) -> dict:
+    """What identifies a run: a resume must find all of it unchanged.  The base config
+    enters by the SHA-256 of its content (with the problem's overrides), so that editing
+    it between a kill and ``--resume`` cannot mix two models in one store; the ambopt
+    version, because a new version may compute other numbers.  The generation count is
+    not in it: a resume may extend a run (the seeded search replays the same
+    generations first)."""
+    from .. import __version__
+
+    fingerprint = getattr(evaluator, "fingerprint", None)
+    return {"problem": problem.model_dump(mode="json"), "algorithm": name,
+            "population": pop, "seed": seed, "ambopt_version": __version__,
+            **(fingerprint() if callable(fingerprint) else {})}  # fmt: skip
+
+
+def settings_differences(old: dict, new: dict) -> list[str]:
+    """Human-readable differences of two run settings (nested keys dotted)."""
+    out: list[str] = []
+
+    def walk(a: Any, b: Any, path: str) -> None:
+        if isinstance(a, dict) and isinstance(b, dict):
+            for k in sorted(set(a) | set(b), key=str):
+                walk(a.get(k, "(absent)"), b.get(k, "(absent)"), f"{path}.{k}" if path else k)
+        elif a != b:
+            out.append(f"{path} (stored {_short(a)}, now {_short(b)})")
+
+    walk(old, new, "")
+    return out
+
+
+def _short(v: Any) -> str:
+    t = json.dumps(v) if not isinstance(v, str) else v
+    return t if len(t) <= 60 else t[:57] + "..."
+
+
+def _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed, existed,
+         on_progress, on_generation) -> RunResult:  # fmt: skip
+    settings = run_settings(problem, evaluator, name, pop, seed)
+    old = store.meta("settings")
+    if existed and old is None:
+        raise StoreError(f"{store.path}: no run settings in it (an emptied or foreign store); "
+                         "it was left as it is")  # fmt: skip
+    if old is not None:
+        old = {k: v for k, v in old.items() if k != "generations"}
+        diff = settings_differences(old, settings)
+        if diff:
+            raise ValueError("resume refused: the stored run differs in " + "; ".join(diff)
+                             + " (start a new run with another --out)")  # fmt: skip
+    store.set_meta("settings", {**settings, "generations": n_gen})
+    pool = _Executors(executor or InlineExecutor(), renew)
     t_start = time.perf_counter()
     state = {"gen": 0, "n_eval": 0, "n_computed": 0}
     last: dict[str, Any] = {}
@@ -241,7 +372,7 @@ def run_optimization(
         done = len(X) - len(todo)
         if on_progress:
             on_progress(done, len(X))
-        for i, ev, exc in _completed(executor, evaluator, X, todo):
+        for i, ev, exc in _completed(pool, evaluator, X, todo):
             if exc is not None:
                 nan = [math.nan] * len(problem.objectives)
                 why = f"worker: {type(exc).__name__}: {exc}"
@@ -294,6 +425,5 @@ def run_optimization(
     Z = P.get("F")
     cv = np.maximum(P.get("G")[:, 0], 0.0)
     store.set_meta("history", history)
-    store.close()
     return RunResult(problem, X, Z, cv, evs, history, state["n_eval"], state["n_computed"],
                      time.perf_counter() - t_start)  # fmt: skip

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sqlite3
 import time
 from pathlib import Path
@@ -21,7 +22,17 @@ import numpy as np
 
 from .evaluate import Evaluation
 
-__all__ = ["Store", "design_key"]
+__all__ = ["Store", "StoreError", "StoreLockedError", "design_key"]
+
+
+class StoreError(Exception):
+    """A store that cannot be used as it is (corrupt, truncated, emptied, not ambopt's);
+    it is left untouched."""
+
+
+class StoreLockedError(StoreError):
+    """Another run holds the store."""
+
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS evaluations (
@@ -52,20 +63,58 @@ def design_key(x: np.ndarray) -> str:
 
 
 class Store:
-    """The SQLite file of a run (one writer: the driver process)."""
+    """The SQLite file of a run (one writer: the driver process).
 
-    def __init__(self, path: str | Path) -> None:
+    Parameters
+    ----------
+    path
+        The file, ``evaluations.sqlite``.
+    lock
+        Hold an exclusive lock (``evaluations.sqlite.lock``, an OS file lock that ends with
+        the process however it ends) for as long as the store is open, so that a second
+        run cannot write into a store in use.
+
+    Raises
+    ------
+    StoreLockedError
+        When another process holds the lock.
+    StoreError
+        When an existing file is empty, not an SQLite database, fails SQLite's integrity
+        check or lacks ambopt's tables; the file is never modified then.
+    """
+
+    def __init__(self, path: str | Path, lock: bool = False) -> None:
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.db = sqlite3.connect(str(self.path))
-        self.db.execute("PRAGMA journal_mode=WAL")
-        self.db.execute("PRAGMA synchronous=NORMAL")
-        self.db.executescript(_SCHEMA)
-        self.db.commit()
+        self._lock = None
+        existed = self.path.exists()
+        if existed and self.path.stat().st_size == 0:
+            raise StoreError(f"{self.path}: empty file (0 bytes), not a run's store; it was "
+                             "left as it is: move it away or give another --out")  # fmt: skip
+        if lock:
+            self._lock = _acquire(self.path.with_name(self.path.name + ".lock"))
+        try:
+            if existed:
+                _check(self.path)
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.db = sqlite3.connect(str(self.path))
+            self.db.execute("PRAGMA journal_mode=WAL")
+            self.db.execute("PRAGMA synchronous=NORMAL")
+            if not existed:
+                self.db.executescript(_SCHEMA)
+                self.db.commit()
+        except BaseException:
+            self._release()
+            raise
 
     def close(self) -> None:
-        """Close the database."""
+        """Close the database and release the lock."""
         self.db.close()
+        self._release()
+
+    def _release(self) -> None:
+        if self._lock is not None:
+            self._lock.close()  # closing the descriptor releases the lock
+            self._lock = None
 
     # ------------------------------------------------------------------ meta
     def set_meta(self, key: str, value: Any) -> None:
@@ -150,3 +199,59 @@ def _num(v: Any) -> Any:
     if isinstance(v, np.ndarray):
         return v.tolist()
     return v
+
+
+def _check(path: Path) -> None:
+    """Refuse (StoreError) a file that is not an intact ambopt store, reading only."""
+    try:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            ok = con.execute("PRAGMA quick_check").fetchone()[0]
+            rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
+            tables = {r[0] for r in rows}
+        finally:
+            con.close()
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"{path}: not a readable store ({exc}); it was left as it is: move "
+                         "it away or give another --out") from None  # fmt: skip
+    if ok != "ok":
+        raise StoreError(f"{path}: damaged (SQLite integrity check: {ok}); it was left as it "
+                         "is: move it away or give another --out")  # fmt: skip
+    missing = {"evaluations", "checkpoints", "meta"} - tables
+    if missing:
+        raise StoreError(f"{path}: not an ambopt store (no table {', '.join(sorted(missing))}); "
+                         "it was left as it is")  # fmt: skip
+
+
+def _acquire(lock_path: Path):
+    """An exclusive, non-blocking OS lock on ``lock_path`` (the open file holds it)."""
+    lock_path.parent.mkdir(parents=True, exist_ok=True)
+    f = open(lock_path, "a+")  # kept open: it is the lock
+    try:
+        import fcntl
+    except ImportError:  # Windows
+        import msvcrt
+
+        try:
+            msvcrt.locking(f.fileno(), msvcrt.LK_NBLCK, 1)
+        except OSError:
+            f.close()
+            raise StoreLockedError(f"{lock_path.parent}: its store is in use by another "
+                                   "run") from None  # fmt: skip
+        return f
+    try:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.seek(0)
+        who = f.read().strip()
+        f.close()
+        raise StoreLockedError(
+            f"{lock_path.parent / 'evaluations.sqlite'} is in use by another run"
+            + (f" (process {who})" if who else "")
+            + "; wait for it to end, or give another --out"
+        ) from None
+    f.seek(0)
+    f.truncate()
+    f.write(str(os.getpid()))
+    f.flush()
+    return f

@@ -603,6 +603,8 @@ def unbalance_transient_figure(sec: dict[str, Any]) -> Figure:
         f"Unbalance transient at {sec['speed_rpm']:.0f} rpm: steady amplitude "
         f"{amp * 1e6:.3g} µm, zone {sec['zone']}"
         if amp is not None
+        else f"Unbalance transient at {sec['speed_rpm']:.0f} rpm: no steady state"
+        if sec["status"] == "ok"
         else f"Unbalance transient at {sec['speed_rpm']:.0f} rpm stopped: {sec['status']}"
     )
     ax.grid(True, alpha=0.3)
