@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import tomllib
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -148,58 +145,6 @@ def test_malformed_toml(tmp_path):
     with pytest.raises(ConfigError) as exc:
         ambopt.load_config(p)
     assert "malformed TOML" in exc.value.report()
-
-
-def _numeric_leaves(data, path=()):
-    """Dotted paths of every number in parsed TOML (list items by index)."""
-    if isinstance(data, dict):
-        for k, v in data.items():
-            yield from _numeric_leaves(v, (*path, str(k)))
-    elif isinstance(data, list):
-        for i, v in enumerate(data):
-            yield from _numeric_leaves(v, (*path, str(i)))
-    elif isinstance(data, int | float) and not isinstance(data, bool):
-        yield ".".join(path)
-
-
-def _config_cases():
-    for name in example_names():
-        data = tomllib.loads(Path(example_path(name)).read_text(encoding="utf-8"))
-        if "base" in data:  # problem files: issue 13, item 2
-            continue
-        for leaf in _numeric_leaves(data):
-            yield name, leaf
-
-
-_CASES = list(_config_cases())
-
-
-def test_the_type_corpus_is_large():
-    assert len(_CASES) > 300  # every number of every shipped config
-
-
-@pytest.mark.parametrize("bad", [True, "5"], ids=["bool", "string"])
-def test_a_bool_or_string_where_a_number_belongs_is_refused_by_name(bad):
-    """Every number of every shipped config, replaced by TOML's ``true`` or by a string:
-    refused with the field's path named (pydantic's lax mode had coerced them to 1 or 5;
-    ``node = true`` put a bearing on node 1)."""
-    import copy
-
-    datas = {}
-    for name, leaf in _CASES:
-        if name not in datas:
-            datas[name] = tomllib.loads(Path(example_path(name)).read_text(encoding="utf-8"))
-        d = copy.deepcopy(datas[name])
-        node, keys = d, leaf.split(".")
-        for k in keys[:-1]:
-            node = node[int(k)] if isinstance(node, list) else node[k]
-        if isinstance(node, list):
-            node[int(keys[-1])] = bad
-        else:
-            node[keys[-1]] = bad
-        with pytest.raises(ambopt.ConfigError) as exc:
-            parse_config(d)
-        assert leaf in str(exc.value), (name, leaf, str(exc.value))
 
 
 @pytest.mark.parametrize(

@@ -49,7 +49,11 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     out = _out_dir(args.out, cfg.name)
     t0 = time.perf_counter()
     print(f"analyzing {cfg.name} ({cfg.n_nodes} nodes) ...", flush=True)
-    res = analyze(cfg).to_dict()
+
+    def step(what: str) -> None:
+        print(f"  [{time.perf_counter() - t0:7.1f} s] {what}", flush=True)
+
+    res = analyze(cfg, on_step=step).to_dict()
     write_results(res, out)
     files = render(res, out)
     dt = time.perf_counter() - t0

@@ -19,7 +19,7 @@ from typing import Annotated, Any, Union
 from pydantic import BaseModel, TypeAdapter, ValidationError
 from pydantic.fields import FieldInfo
 
-from .schema import SystemConfig
+from .schema import SystemConfig, beyond_ceiling
 
 __all__ = ["ConfigField", "field_at"]
 
@@ -48,7 +48,12 @@ class ConfigField:
             adapter.validate_python(value)
         except ValidationError as err:
             return "; ".join(e["msg"] for e in err.errors())
-        return ""
+        return beyond_ceiling(self.name, value)
+
+    @property
+    def name(self) -> str:
+        """The field's own name (the last part of the path that is not an index)."""
+        return next(p for p in reversed(self.path.split(".")) if p != "*" and not p.isdigit())
 
 
 def _members(annotation: Any) -> list[Any]:

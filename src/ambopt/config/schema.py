@@ -14,6 +14,7 @@ import math
 from itertools import pairwise
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -77,10 +78,98 @@ SpeedRpm = Annotated[float, _NUMBER, Field(ge=0, le=MAX_RPM, allow_inf_nan=False
 PositiveSpeedRpm = Annotated[float, _NUMBER, Field(gt=0, le=MAX_RPM, allow_inf_nan=False)]
 
 
+# The largest magnitude each quantity may take, by the unit its field name ends with
+# (longest suffix first), as (suffix, ceiling, what it is and why).  Generous: one to
+# three orders of magnitude above the largest value of the quantity in any machine or
+# material; what they catch is a slip (a value in mm where m belong, an exponent typed
+# twice, 1e300), which overflowed the circuit and the integrators or ran and reported
+# nonsense.  Fields without a unit suffix are counts, ratios and gains (at most 1e12);
+# transfer-function coefficients (``num``, ``den``) only need polynomial values that stay
+# finite up to 1e9 rad/s (1e100).
+UNIT_CEILINGS: tuple[tuple[str, float, str], ...] = (
+    ("_W_per_kg", 1e6, "W/kg (core-loss coefficients; electrical steels below 1e2)"),
+    ("_W_per_m2K", 1e7, "W/(m² K) (boiling water near 1e5)"),
+    ("_W_per_mK", 1e4, "W/(m K) (diamond 2.2e3)"),
+    ("_m2_per_s", 1.0, "m²/s (kinematic viscosity; glycerol 1e-3)"),
+    ("_m_per_s2", 1e4, "m/s² (accelerations; 1000 g)"),
+    ("_m_per_s", 1e4, "m/s (speeds; surface speeds below 1e3)"),
+    ("_kg_per_m3", 1e5, "kg/m³ (the densest element, osmium, 2.26e4)"),
+    ("_kg_m2", 1e8, "kg m² (inertias)"),
+    ("_kg_m", 1e6, "kg m (unbalance: 1000 t at 1 m)"),
+    ("_kg", 1e7, "kg (masses)"),
+    ("_Pa", 1e13, "Pa (moduli; diamond 1.2e12)"),
+    ("_A_s_per_m", 1e8, "A s/m (derivative gains)"),
+    ("_A_per_m", 1e8, "A/m (coercivities, NdFeB 1e6; proportional gains)"),
+    ("_A_per_V", 1e6, "A/V (amplifier gains)"),
+    ("_V_per_m", 1e9, "V/m (sensor gains; 8 V/mm is 8e3)"),
+    ("_H_per_m", 10.0, "H/m (permeabilities; μ0 × 1e6 is 1.26)"),
+    ("_N_s_per_m", 1e12, "N s/m (damping)"),
+    ("_N_per_m", 1e15, "N/m (stiffnesses; a rigid support near 1e12)"),
+    ("_N", 1e9, "N (forces)"),
+    ("_rad_per_s", 1e10, "rad/s (frequencies)"),
+    ("_hz", 1e9, "Hz (frequencies)"),
+    ("_deg", 360.0, "degrees (angles within one turn either way)"),
+    ("_ohm_m", 1.0, "Ω m (resistivities; copper 1.7e-8, silicon steel 5e-7)"),
+    ("_ohm", 1e9, "Ω (resistances)"),
+    ("_C", 1e4, "°C (temperatures)"),
+    ("_T", 100.0, "T (flux densities; iron saturates near 2)"),
+    ("_H", 1e4, "H (inductances)"),
+    ("_V", 1e6, "V (voltages)"),
+    ("_A", 1e5, "A (currents)"),
+    ("_m2", 1e4, "m² (areas)"),
+    ("_m", 100.0, "m (lengths: two orders above the longest AMB rotor)"),
+    ("_s", 1e6, "s (times)"),
+)
+_COEFFICIENT_CEILING = 1e100
+_DIMENSIONLESS_CEILING = 1e12
+_ABSOLUTE_ZERO_C = -273.15
+
+
+def _ceiling(name: str) -> tuple[float, str]:
+    """The ceiling of a field by its name's unit suffix (see ``UNIT_CEILINGS``)."""
+    if name in ("num", "den"):
+        return _COEFFICIENT_CEILING, "(transfer-function coefficients)"
+    for suffix, top, what in UNIT_CEILINGS:
+        if name.endswith(suffix):
+            return top, what
+    return _DIMENSIONLESS_CEILING, "(counts, ratios and gains)"
+
+
+def _numbers(v: object):
+    if isinstance(v, bool):
+        return
+    if isinstance(v, int | float):
+        yield v
+    elif isinstance(v, list | tuple):
+        for x in v:
+            yield from _numbers(x)
+
+
 class _Strict(BaseModel):
-    """Base: unknown keys forbidden, values immutable, NaN/inf refused."""
+    """Base: unknown keys forbidden, values immutable, NaN/inf refused, and every number
+    within the ceiling of its unit (``UNIT_CEILINGS``); temperatures above absolute zero."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _within_ceiling(cls, v: object, info) -> object:
+        why = beyond_ceiling(info.field_name or "", v)
+        if why:
+            raise ValueError(why)
+        return v
+
+
+def beyond_ceiling(name: str, value: object) -> str:
+    """Why ``value`` (a number or a nested list of them) is out of the range that the unit
+    of the field ``name`` allows (``UNIT_CEILINGS``; °C above absolute zero), or ''."""
+    top, what = _ceiling(name)
+    for x in _numbers(value):
+        if abs(x) > top:
+            return f"{x:g} is beyond the ceiling: |value| <= {top:g} {what}"
+        if name.endswith("_C") and x < _ABSOLUTE_ZERO_C:
+            return f"{x:g} °C is below absolute zero (-273.15 °C)"
+    return ""
 
 
 class Material(_Strict):
@@ -663,6 +752,16 @@ class SupportConfig(_Strict):
             raise ValueError("a flexible support needs a diagonal transfer function or entries")
         if self.type == "rigid" and (self.diagonal is not None or self.entries):
             raise ValueError("a rigid support takes no compliance; set type = 'flexible'")
+        tfs = [("diagonal", self.diagonal)] if self.diagonal is not None else []
+        tfs += [(f"entries.{i}", e) for i, e in enumerate(self.entries)]
+        for where, tf in tfs:  # the realization's poles are the entries' poles
+            den = np.trim_zeros(np.asarray(tf.den, dtype=float), "f")
+            poles = np.roots(den) if den.size > 1 else np.zeros(0)
+            if poles.size and poles.real.max() >= 0:
+                raise ValueError(
+                    f"{where}.den: the support compliance must be stable (a pole at "
+                    f"{poles[np.argmax(poles.real)]:.4g} rad/s is not in the left half plane)"
+                )
         return self
 
 
@@ -696,7 +795,11 @@ class Runout(_Strict):
 
     channel: str
     harmonics: list[
-        tuple[Annotated[int, _NUMBER, Field(ge=1, le=50)], NonNegFloat, FiniteFloat]
+        tuple[
+            Annotated[int, _NUMBER, Field(ge=1, le=50)],
+            NonNegFloat,
+            Annotated[float, _NUMBER, Field(ge=-360, le=360, allow_inf_nan=False)],
+        ]
     ] = Field(min_length=1)
 
 
@@ -745,7 +848,7 @@ class UnbalanceTransientConfig(_Strict):
     constant speed (default: the operating speed) until steady state."""
 
     enabled: StrictBool = True
-    speed_rpm: SpeedRpm | None = None
+    speed_rpm: PositiveSpeedRpm | None = None  # an unbalance needs the rotor to turn
     duration_s: Annotated[float, _NUMBER, Field(gt=0, le=100, allow_inf_nan=False)] | None = None
     steady_revolutions: Annotated[int, _NUMBER, Field(ge=1, le=1000)] = 5
     # fast-path step of this run (default: transient.time_step_s); a run from the static
@@ -1066,6 +1169,14 @@ class SystemConfig(_Strict):
             ru = self.transient.run_up
             if not ru.start_rpm < ru.end_rpm:
                 problems.append("transient.run_up: need start_rpm < end_rpm")
+        tr = self.transient
+        ut = tr.unbalance if tr is not None else None
+        runs = tr is not None and bool(self.unbalances) and (ut is None or ut.enabled)
+        if runs and (ut is None or ut.speed_rpm is None) and self.operating.speed_rpm <= 0:
+            problems.append(
+                "transient.unbalance.speed_rpm: the unbalance transient runs at the operating "
+                "speed, which is 0 rpm: give transient.unbalance.speed_rpm > 0, or a speed"
+            )
         if problems:
             raise ValueError("; ".join(problems))
         return self

@@ -17,6 +17,8 @@ from __future__ import annotations
 import difflib
 from typing import Any
 
+from ..analysis.power import COMPONENTS as LOSS_COMPONENTS
+
 __all__ = [
     "ACTUATOR_CONSTRAINTS",
     "CONDITIONAL",
@@ -104,18 +106,7 @@ RESULT_KEYS: dict[str, dict[str, str]] = {
         "static_equilibrium_converged": "bool",
     },
     "power_loss_W": {
-        **{
-            k: "num"
-            for k in (
-                "ohmic",
-                "rotor_rotational_hysteresis",
-                "rotor_alternating_hysteresis",
-                "rotor_eddy",
-                "windage",
-                "stator_core",
-                "total",
-            )
-        },
+        **{k: "num" for k in (*LOSS_COMPONENTS, "total")},
         "ohmic_current": "str",
     },
     "thermal": {

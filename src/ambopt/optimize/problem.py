@@ -48,7 +48,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from ..config.examples import example_path
 from ..config.loader import ConfigError, _format_validation_error
-from ..config.schema import FiniteFloat
+from ..config.schema import _NUMBER
 from .expr import ExpressionError, names_in
 
 __all__ = [
@@ -79,6 +79,16 @@ SECTION_STAGE = {
     "sensitivity": "sensitivity",
 }
 _NAME = r"^[A-Za-z_][A-Za-z0-9_]*$"
+# numbers of a problem file: no bool or string coerced, finite, and within 1e12 in
+# magnitude (bounds, references and limits are SI values of the quantities a config
+# holds; the config's own ceilings bound the variables again at load time)
+_CEIL = 1e12
+Num = Annotated[float, _NUMBER, Field(ge=-_CEIL, le=_CEIL, allow_inf_nan=False)]
+PosNum = Annotated[float, _NUMBER, Field(gt=0, le=_CEIL, allow_inf_nan=False)]
+
+
+Frac = Annotated[float, _NUMBER, Field(ge=0, le=1, allow_inf_nan=False)]
+Eta = Annotated[float, _NUMBER, Field(gt=0, le=1000, allow_inf_nan=False)]
 
 
 class _Strict(BaseModel):
@@ -90,10 +100,10 @@ class Variable(_Strict):
 
     name: Annotated[str, Field(pattern=_NAME)]
     paths: list[str] = Field(min_length=1)
-    lower: FiniteFloat
-    upper: FiniteFloat
+    lower: Num
+    upper: Num
     type: Literal["float", "int"] = "float"
-    scale: Annotated[float, Field(allow_inf_nan=False)] = 1.0
+    scale: Num = 1.0
     applies_to: Literal["all", "levitation", "operation"] = Field(
         default="all",
         description="two-stage control (§ 8.3.2): a gain used only while levitating, or "
@@ -104,6 +114,8 @@ class Variable(_Strict):
     def _bounds(self) -> Variable:
         if not (math.isfinite(self.lower) and math.isfinite(self.upper)):
             raise ValueError("lower and upper must be finite")
+        if self.scale == 0:
+            raise ValueError("scale: must not be 0 (every design would write 0)")
         if not self.lower < self.upper:
             raise ValueError(f"need lower < upper (got {self.lower} and {self.upper})")
         return self
@@ -124,7 +136,7 @@ class ObjectiveSpec(_Strict):
     key: str
     sense: Literal["min", "max"] = "min"
     reduce: Literal["sum", "max", "min", "mean"] = "sum"
-    reference: tuple[FiniteFloat, FiniteFloat]
+    reference: tuple[Num, Num]
 
     @model_validator(mode="after")
     def _ref(self) -> ObjectiveSpec:
@@ -143,21 +155,21 @@ class ConstraintSpec(_Strict):
     name: Annotated[str, Field(pattern=_NAME)]
     key: str
     op: Literal["<=", ">=", "true"] = "<="
-    limit: FiniteFloat = 0.0  # NaN would silently disable the constraint
-    scale: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
+    limit: Num = 0.0  # NaN would silently disable the constraint
+    scale: PosNum | None = None
 
 
 class AlgorithmConfig(_Strict):
     """Search settings (the CLI may override population, generations, seed, name)."""
 
     name: Literal["nsga2", "ncga"] = "nsga2"
-    population: Annotated[int, Field(ge=4, le=10000)] = 60
-    generations: Annotated[int, Field(ge=1, le=100000)] = 150
-    seed: Annotated[int, Field(ge=0)] = 1
-    crossover_probability: Annotated[float, Field(ge=0, le=1)] = 0.9
-    crossover_eta: Annotated[float, Field(gt=0)] = 15.0
-    mutation_eta: Annotated[float, Field(gt=0)] = 20.0
-    ncga_sort_noise: Annotated[float, Field(ge=0, le=1)] = 0.1
+    population: Annotated[int, _NUMBER, Field(ge=4, le=10000)] = 60
+    generations: Annotated[int, _NUMBER, Field(ge=1, le=100000)] = 150
+    seed: Annotated[int, _NUMBER, Field(ge=0, le=2**32 - 1)] = 1
+    crossover_probability: Frac = 0.9
+    crossover_eta: Eta = 15.0
+    mutation_eta: Eta = 20.0
+    ncga_sort_noise: Frac = 0.1
 
 
 class ProblemConfig(_Strict):

@@ -49,7 +49,7 @@ class InlineExecutor(Executor):
         f: Future = Future()
         try:
             f.set_result(fn(*args, **kwargs))
-        except BaseException as exc:
+        except Exception as exc:  # Ctrl-C and SystemExit propagate: they stop the run
             f.set_exception(exc)
         return f
 
