@@ -322,3 +322,24 @@ def test_per_axis_control():
         ambopt.apply_overrides(
             cfg, {"bearings.0.control_z": {"model": "ideal_pd", "proportional_A_per_m": 1.0}}
         )
+
+
+@pytest.mark.parametrize(
+    ("flt", "says"),
+    [
+        ({"type": "notch", "center_rad_per_s": 8e3, "damping": 0.1, "gain": 2.0},
+         "filters.0.gain: unknown key"),
+        ({"type": "lead_lag", "zero_rad_per_s": 3e3, "pole_rad_per_s": 9e3, "order": 2},
+         "filters.0.order: unknown key"),
+        ({"type": "rational", "num": [1.0], "den": [1.0, 1.0], "cutoff_rad_per_s": 5.0},
+         "filters.0.cutoff_rad_per_s: unknown key"),
+        ({"type": "low_pass"}, "filters.0.cutoff_rad_per_s: Field required"),
+        ({"type": "bandpass"}, "does not match any of the expected tags"),
+    ],
+)  # fmt: skip
+def test_each_filter_kind_takes_its_own_fields_only(flt, says):
+    """A notch given a gain used to be built without it, silently (one model held every
+    kind's fields); each kind is now its own model."""
+    with pytest.raises(ambopt.ConfigError) as exc:
+        short_rotor_one_amb({**LOOP, "filters": [flt]})
+    assert any(says in p for p in exc.value.problems), exc.value.problems

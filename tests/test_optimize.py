@@ -139,8 +139,14 @@ def zdt_run(tmp_path_factory):
 
 
 def _run_until(prob: Path, out: Path, n: int, *extra: str):
-    """Start a run and return it once its store holds at least ``n`` evaluations."""
-    p = _cli("optimize", str(prob), "--out", str(out), *extra)
+    """Start a run and return it once its store holds at least ``n`` evaluations.  The
+    run gets the default SIGINT disposition: a test suite started in the background (by
+    a non-interactive shell) ignores SIGINT, and its children would inherit that."""
+
+    def default_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    p = _cli("optimize", str(prob), "--out", str(out), *extra, preexec_fn=default_sigint)
     db = out / "evaluations.sqlite"
     t0 = time.time()
     while time.time() - t0 < 90:

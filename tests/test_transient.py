@@ -91,6 +91,37 @@ def test_compiled_circuit_equals_the_actuator_models(name):
             np.testing.assert_allclose(B, st.gap_flux_density, atol=1e-9)
 
 
+@pytest.mark.parametrize("name", ["homb_rotor", "hemb_design_a"])
+def test_the_gap_closes_at_the_same_displacement_in_the_models_and_the_kernel(name):
+    """One threshold, ``GAP_CLOSED_FRACTION`` of the nominal gap: a displacement along a
+    pole axis that leaves 2e-3 of the gap is solved by both the actuator model and the
+    compiled circuit; one that leaves 5e-4 is a closed gap for both (the kernel had
+    1e-3 and the models 0)."""
+    from ambopt.actuators.circuit import GAP_CLOSED_FRACTION
+    from ambopt.analysis import _kernels as K
+    from ambopt.analysis.transient_plant import circuit_table
+
+    sysm = _system(name)
+    act = next(b.actuator for b in sysm.bearings if b.actuator is not None)
+    tab = circuit_table([act])
+    c = tab
+    zero = np.zeros(2 * c.bnodes.size)
+    circ = c.kernel_tuple(zero, zero)
+    axis = 1.0 / float(getattr(act, "c", 1.0))  # pole-axis gap per unit y
+    for left, closed in ((2 * GAP_CLOSED_FRACTION, False), (0.5 * GAP_CLOSED_FRACTION, True)):
+        y = act.air_gap * (1.0 - left) * axis
+        U = np.zeros(max(c.n_nodes_max, 1))
+        phi, dphi = np.zeros(c.R0.size), np.zeros(c.R0.size)
+        work = K.circuit_workspace(c.R0.size, c.n_nodes_max)
+        st = K.solve_bearing(0, y, 0.0, 0.0, 0.0, circ, U, phi, dphi, work)
+        assert (st == K.GAP_CLOSED) is closed, (left, st)
+        if closed:
+            with pytest.raises(ValueError, match="closes"):
+                act.state(y, 0.0, 0.0, 0.0)
+        else:
+            assert np.all(np.isfinite(act.state(y, 0.0, 0.0, 0.0).force))
+
+
 def test_linear_unbalance_transient_equals_the_harmonic_response(homb):
     """HOMB at 3600 rpm from rest, no gravity: the steady orbit of the fast linear run
     equals the harmonic response within 1 % (measured 0.08 %: the slowest mode has not

@@ -28,9 +28,19 @@ from numpy.typing import NDArray
 
 from .bh import BHCurve
 
-__all__ = ["Branch", "CircuitSolution", "IronSegment", "branch_flux", "solve_circuit"]
+__all__ = [
+    "GAP_CLOSED_FRACTION",
+    "Branch",
+    "CircuitSolution",
+    "IronSegment",
+    "branch_flux",
+    "solve_circuit",
+]
 
 REFERENCE = -1  # the node with U = 0
+# an air gap is closed (the rotor touches the pole) when it is at most this fraction of
+# its nominal length: the actuator models and the compiled kernels both use this value
+GAP_CLOSED_FRACTION = 1e-3
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .bh import MU0
-from .circuit import Branch, IronSegment, branch_flux
+from .circuit import GAP_CLOSED_FRACTION, Branch, IronSegment, branch_flux
 from .geometry import Constraint, HeteropolarGeometry
 
 __all__ = ["HeteropolarAMB", "HeteropolarState"]
@@ -87,7 +87,7 @@ class HeteropolarAMB:
 
     def _branch(self, u: float, current: float) -> Branch:
         gap = self.air_gap - self.c * u
-        if gap <= 0:
+        if gap <= GAP_CLOSED_FRACTION * self.air_gap:
             raise ValueError(
                 f"rotor displacement {u:.4g} m closes the air gap {self.air_gap:.4g} m"
             )

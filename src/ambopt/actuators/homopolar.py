@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .bh import MU0
-from .circuit import Branch, CircuitSolution, IronSegment, solve_circuit
+from .circuit import GAP_CLOSED_FRACTION, Branch, CircuitSolution, IronSegment, solve_circuit
 from .geometry import Constraint, HomopolarGeometry
 
 __all__ = ["HomopolarAMB", "HomopolarState"]
@@ -88,7 +88,7 @@ class HomopolarAMB:
 
     def _branches(self, y: float, z: float, i_cy: float, i_cz: float) -> tuple[Branch, ...]:
         gaps = self.air_gap - (y * np.cos(ANGLES) + z * np.sin(ANGLES))
-        if np.any(gaps <= 0):
+        if np.any(gaps <= GAP_CLOSED_FRACTION * self.air_gap):
             raise ValueError(f"rotor displacement ({y:.4g}, {z:.4g}) m closes an air gap")
         coil = self.turns * np.array([i_cy, i_cz, -i_cy, -i_cz])
         rotor_a = RA

@@ -27,6 +27,9 @@ import math
 
 import numpy as np
 
+from ..actuators.bh import MU0
+from ..actuators.circuit import GAP_CLOSED_FRACTION
+
 try:  # numba is a core dependency; the fallback keeps the interpreter path usable
     from numba import njit as _numba_njit
 
@@ -45,8 +48,6 @@ except ImportError:  # pragma: no cover
 
     _jit_reassoc = _jit
 
-
-MU0 = 4e-7 * math.pi
 
 # status codes of the integrator
 OK, NONFINITE, GAP_CLOSED, CIRCUIT_FAILED = 0, 1, 2, 3
@@ -215,7 +216,7 @@ def solve_bearing(b, y, z, iy, iz, circ, U, phi, dphi, work):
     R, mmf, phi_t, dphi_t, r, rn, Ut, step, bs, J, As = work
     for k in range(b0, b1):
         R[k - b0] = R0[k] + gy[k] * y + gz[k] * z
-        if (gy[k] != 0.0 or gz[k] != 0.0) and R[k - b0] <= 1e-3 * R0[k]:
+        if (gy[k] != 0.0 or gz[k] != 0.0) and R[k - b0] <= GAP_CLOSED_FRACTION * R0[k]:
             return GAP_CLOSED
         mmf[k - b0] = max(m0[k] + ky[k] * iy + kz[k] * iz, mmin[k])
     nn = bnodes[b]

@@ -34,7 +34,7 @@ class ConfigError(ValueError):
         return "\n".join(lines)
 
 
-_UNION_TAGS = {"linear", "heteropolar", "homopolar"}
+_UNION_TAGS = {"linear", "heteropolar", "homopolar", "lead_lag", "notch", "low_pass", "rational"}
 _CONTROL_TAGS = {"loop", "ideal_pd"}
 
 

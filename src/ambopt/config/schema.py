@@ -39,12 +39,16 @@ __all__ = [
     "HeteropolarBearing",
     "HomopolarBearing",
     "IdealPD",
+    "LeadLagFilter",
     "LevitationConfig",
     "LinearBearing",
+    "LowPassFilter",
     "MagneticMaterial",
     "Material",
+    "NotchFilter",
     "OperatingConfig",
     "PointMass",
+    "RationalFilter",
     "RotorConfig",
     "RunUpConfig",
     "Runout",
@@ -452,41 +456,82 @@ class IdealPD(_Strict):
     derivative_A_s_per_m: NonNegFloat = 0.0
 
 
-class FilterConfig(_Strict):
-    """A filter stage in the controller path.
+class LeadLagFilter(_Strict):
+    """Lead or lag, gain · (s/ω_z + 1)/(s/ω_p + 1) (reference eqs. 48/50)."""
 
-    ``lead_lag``: gain, zero_rad_per_s, pole_rad_per_s (eqs. 48/50);
-    ``notch``: center_rad_per_s, damping (eq. 52); ``low_pass``: cutoff_rad_per_s, order,
-    kind ("butterworth" or "repeated"); ``rational``: num, den (descending powers of s).
-    """
-
-    type: Literal["lead_lag", "notch", "low_pass", "rational"]
+    type: Literal["lead_lag"]
     gain: FiniteFloat = 1.0
-    zero_rad_per_s: PositiveFloat | None = None
-    pole_rad_per_s: PositiveFloat | None = None
-    center_rad_per_s: PositiveFloat | None = None
-    damping: NonNegFloat | None = None
-    cutoff_rad_per_s: PositiveFloat | None = None
+    zero_rad_per_s: PositiveFloat
+    pole_rad_per_s: PositiveFloat
+
+    def to_tf(self):
+        """The filter's transfer function."""
+        from ..electronics import blocks as bl
+
+        return bl.lead_lag(self.gain, self.zero_rad_per_s, self.pole_rad_per_s)
+
+
+class NotchFilter(_Strict):
+    """Notch at ω_c with damping ζ (reference eq. 52); unit gain away from ω_c."""
+
+    type: Literal["notch"]
+    center_rad_per_s: PositiveFloat
+    damping: NonNegFloat
+
+    def to_tf(self):
+        """The filter's transfer function."""
+        from ..electronics import blocks as bl
+
+        return bl.notch(self.center_rad_per_s, self.damping)
+
+
+class LowPassFilter(_Strict):
+    """Low pass of ``order`` at ω_c: Butterworth or ``repeated`` first-order poles, times
+    ``gain``."""
+
+    type: Literal["low_pass"]
+    cutoff_rad_per_s: PositiveFloat
     order: Annotated[int, _NUMBER, Field(ge=1, le=12)] = 1
     kind: Literal["butterworth", "repeated"] = "butterworth"
-    num: list[FiniteFloat] | None = None
-    den: list[FiniteFloat] | None = None
+    gain: FiniteFloat = 1.0
+
+    def to_tf(self):
+        """The filter's transfer function."""
+        from ..electronics import blocks as bl
+        from ..electronics.tf import TransferFunction
+
+        tf = bl.low_pass(self.cutoff_rad_per_s, self.order, self.kind)
+        return tf * TransferFunction.of([self.gain], [1.0]) if self.gain != 1.0 else tf
+
+
+class RationalFilter(_Strict):
+    """Any proper rational filter: ``num`` and ``den`` in descending powers of s."""
+
+    type: Literal["rational"]
+    num: list[FiniteFloat] = Field(min_length=1)
+    den: list[FiniteFloat] = Field(min_length=1)
 
     @model_validator(mode="after")
-    def _params(self) -> FilterConfig:
-        need = {
-            "lead_lag": ("zero_rad_per_s", "pole_rad_per_s"),
-            "notch": ("center_rad_per_s", "damping"),
-            "low_pass": ("cutoff_rad_per_s",),
-            "rational": ("num", "den"),
-        }[self.type]
-        missing = [k for k in need if getattr(self, k) is None]
-        if missing:
-            raise ValueError(f"a {self.type} filter needs {', '.join(missing)}")
-        if self.type == "rational" and self.num is not None and self.den is not None:
-            if len([c for c in self.num]) > len(self.den):
-                raise ValueError("rational filter must be proper: len(num) <= len(den)")
+    def _proper(self) -> RationalFilter:
+        if len(self.num) > len(self.den):
+            raise ValueError("rational filter must be proper: len(num) <= len(den)")
+        if not any(self.den):
+            raise ValueError("den must not be zero")
         return self
+
+    def to_tf(self):
+        """The filter's transfer function."""
+        from ..electronics.tf import TransferFunction
+
+        return TransferFunction.of(self.num, self.den)
+
+
+# a filter of the controller path: each kind takes its own fields only (a notch with a
+# ``gain`` or a lead-lag with an ``order`` is refused, where one model of all of them
+# ignored what its kind does not use)
+FilterConfig = Annotated[
+    LeadLagFilter | NotchFilter | LowPassFilter | RationalFilter, Field(discriminator="type")
+]
 
 
 class ControlLoop(_Strict):

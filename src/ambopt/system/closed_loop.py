@@ -84,16 +84,7 @@ def channel_chain(
         c.derivative_filter_order,
     )
     for f in c.filters:
-        if f.type == "lead_lag":
-            ctl = ctl * bl.lead_lag(f.gain, f.zero_rad_per_s, f.pole_rad_per_s)
-        elif f.type == "notch":
-            ctl = ctl * bl.notch(f.center_rad_per_s, f.damping)
-        elif f.type == "low_pass":
-            ctl = ctl * bl.low_pass(f.cutoff_rad_per_s, f.order, f.kind)
-            if f.gain != 1.0:
-                ctl = ctl * TransferFunction.of([f.gain], [1.0])
-        else:
-            ctl = ctl * TransferFunction.of(f.num, f.den)
+        ctl = ctl * f.to_tf()
     amp = bl.amplifier(c.amplifier_gain_A_per_V, c.amplifier_bandwidth_rad_per_s)
     act = None
     if c.actuator_natural_frequency_rad_per_s is not None:
