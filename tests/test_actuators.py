@@ -460,3 +460,25 @@ def test_unipolar_coil_drive_by_hand():
     assert uni.coil_current(-ic) == 0.0 and amb.coil_current(-ic) == pytest.approx(-2.0)
     # within the linear range (|i_c| < I_b) the two drives are the same
     assert uni.force(1e-4, z, 0.5, -0.7) == pytest.approx(amb.force(1e-4, z, 0.5, -0.7))
+
+
+def test_the_actuator_types_implement_the_protocol_and_register_once():
+    """Both shipped models provide every member of ``Actuator``, which is all that the
+    closed loop, the transient plant, the losses, the thermal sector, the report and the
+    optimizer read; the registry refuses a tag twice and names the registered ones for an
+    unknown type."""
+    from ambopt.actuators.protocol import Actuator, actuator_types, build, register
+
+    assert set(actuator_types()) == {"heteropolar", "homopolar"}
+    for name in ("homb_rotor", "hemb_design_a"):
+        sysm = ambopt.build_system(ambopt.load_config(ambopt.example_path(name)))
+        for bm in sysm.bearings:
+            assert isinstance(bm.actuator, Actuator) and bm.actuator.kind == bm.type
+    with pytest.raises(ValueError, match="registered already"):
+        register("homopolar", lambda b, c: None)
+
+    class Odd:
+        type = "odd"
+
+    with pytest.raises(ValueError, match="registered: heteropolar, homopolar"):
+        build(Odd(), None)

@@ -147,10 +147,19 @@ def _homopolar(b: HomopolarBearing, cfg: SystemConfig) -> HomopolarAMB:
     )
 
 
-def build_actuator(
-    b: HeteropolarBearing | HomopolarBearing, cfg: SystemConfig
-) -> HeteropolarAMB | HomopolarAMB:
-    """The actuator model of a heteropolar or homopolar bearing config."""
-    if isinstance(b, HeteropolarBearing):
-        return _heteropolar(b, cfg)
-    return _homopolar(b, cfg)
+def build_actuator(b, cfg: SystemConfig):
+    """The actuator model of a magnetic bearing config (any registered type)."""
+    from .protocol import build
+
+    return build(b, cfg)
+
+
+def _register() -> None:
+    from .protocol import _TYPES, register
+
+    for kind, builder in (("heteropolar", _heteropolar), ("homopolar", _homopolar)):
+        if kind not in _TYPES:
+            register(kind, builder)
+
+
+_register()

@@ -216,3 +216,67 @@ class HeteropolarAMB:
     def saturation_flux_density(self) -> float:
         """Flux density treated as the saturation limit, T (the iron's knee)."""
         return float(min((s.curve.knee_b for s in self.iron), default=np.inf))
+
+    # --- the Actuator protocol's loss, thermal and report inputs (actuators/protocol.py) --
+    kind = "heteropolar"
+    pole_labels = ("+y", "+z", "-y", "-z")  # the gap flux densities of ``state``, in order
+    rotor_flux_rotates = True  # a lamination's flux rotates as it passes alternating poles
+    windage_share = 1.0  # of the actuator's windage that heats its stator sector
+
+    @property
+    def n_poles(self) -> int:
+        """Poles in the lamination plane (8 for the 8-pole layout, 4 for the C-cores)."""
+        return int(self.geometry.n_poles) if self.geometry is not None else (
+            8 if self.pole_angle else 4
+        )  # fmt: skip
+
+    def coil_group_currents(self, i_c: NDArray) -> NDArray:
+        """Currents of the coil groups that the ohmic loss sums over, from the (2, n) control
+        currents: the four loops +y, +z, −y, −z (I_b ± i_c, clipped for a unipolar drive),
+        each of two pole coils in series, A."""
+        i_c = np.asarray(i_c, dtype=float)
+        return self.coil_current(np.vstack([i_c[0], i_c[1], -i_c[0], -i_c[1]]))
+
+    def rotor_flux(self, gap_flux_density: NDArray, f_rot: float) -> tuple[float, float]:
+        """(flux density, frequency) of the rotor laminations' flux reversal: the largest
+        gap flux density, reversed (n_p/2) times per revolution as a lamination passes the
+        alternating poles, T and Hz."""
+        return float(np.max(np.abs(gap_flux_density))), self.n_poles / 2 * f_rot
+
+    def loss_dimensions(self) -> dict[str, float] | None:
+        """Rotor radius, stack length, actuator length, stator iron volume, poles and the
+        default lamination depth, m and m³ (None without a geometry)."""
+        g = self.geometry
+        if g is None:
+            return None
+        return {
+            "rotor_radius": g.rotor_radius,
+            "stack_length": g.pole_length,
+            "actuator_length": g.pole_length,
+            "stator_volume": g.stator_area * g.pole_length,
+            "n_poles": g.n_poles,
+            "depth": g.rotor_radius - g.journal_radius if g.journal_radius > 0 else g.pole_width,
+        }
+
+    @property
+    def sector_outer_radius(self) -> float:
+        """Outer radius of the stator sector the thermal model meshes, m (NaN without a
+        geometry)."""
+        return self.geometry.stator_outer_radius if self.geometry is not None else float("nan")
+
+    def report_geometry(self) -> dict[str, float]:
+        """The geometry quantities the report lists (empty without a geometry)."""
+        g = self.geometry
+        if g is None:
+            return {}
+        return {
+            "pole_length_m": g.pole_length,
+            "coil_thickness_m": g.coil_thickness,
+            "coil_length_m": g.coil_length(self.pole_coil_turns),
+            "stator_mass_kg": g.stator_mass(),
+            "coil_mass_kg": g.coil_mass(self.pole_coil_turns),
+        }
+
+    def report_extra(self) -> dict[str, float]:
+        """Type-specific quantities of the report beside the common ones (none here)."""
+        return {}

@@ -238,3 +238,72 @@ class HomopolarAMB:
         """Flux density treated as the saturation limit, T (knee of the pole iron)."""
         segs = self.pole_iron + self.rotor_iron + self.back_iron
         return float(min((s.curve.knee_b for s in segs), default=np.inf))
+
+    # --- the Actuator protocol's loss, thermal and report inputs (actuators/protocol.py) --
+    kind = "homopolar"
+    # the gap flux densities of ``state``, in order: stators A and B, four poles each
+    pole_labels = tuple(f"{p}{d}" for p in ("A", "B") for d in ("+y", "+z", "-y", "-z"))
+    rotor_flux_rotates = False  # the bias flux keeps its direction: no rotational hysteresis
+    windage_share = 0.5  # the thermal sector is one coil plane: half of the windage
+
+    @property
+    def n_poles(self) -> int:
+        """Poles per stator plane."""
+        return int(self.geometry.n_poles) if self.geometry is not None else 4
+
+    def coil_group_currents(self, i_c: NDArray) -> NDArray:
+        """Currents of the coil groups that the ohmic loss sums over, from the (2, n) control
+        currents: the y and z axes (two coils in series each; the bias is the magnets'), A."""
+        return np.asarray(i_c, dtype=float)
+
+    def rotor_flux(self, gap_flux_density: NDArray, f_rot: float) -> tuple[float, float]:
+        """(flux density, frequency) of the rotor's flux variation: the bias flux is
+        homopolar (the same sign all round), so a lamination sees only the control part,
+        max ||B| − B_bias|, once per revolution, T and Hz."""
+        b = np.abs(gap_flux_density)
+        return float(np.max(np.abs(b - self.bias_flux_density))), f_rot
+
+    def loss_dimensions(self) -> dict[str, float] | None:
+        """Rotor radius, stack length (both stators), actuator length, stator iron volume,
+        poles and the default lamination depth, m and m³ (None without a geometry)."""
+        g = self.geometry
+        if g is None:
+            return None
+        return {
+            "rotor_radius": g.rotor_radius,
+            "stack_length": 2 * g.pole_length,
+            "actuator_length": g.bearing_length,
+            "stator_volume": g.stator_mass() / g.stator_density,
+            "n_poles": g.n_poles,
+            "depth": g.pole_width,
+        }
+
+    @property
+    def sector_outer_radius(self) -> float:
+        """Outer radius of the stator sector the thermal model meshes, m (NaN without a
+        geometry)."""
+        return self.geometry.stator_radius if self.geometry is not None else float("nan")
+
+    def report_geometry(self) -> dict[str, float]:
+        """The geometry quantities the report lists (empty without a geometry)."""
+        g = self.geometry
+        if g is None:
+            return {}
+        return {
+            "pole_width_m": g.pole_width,
+            "coil_thickness_m": g.coil_thickness,
+            "coil_length_m": g.coil_length(self.pole_coil_turns),
+            "bearing_length_m": g.bearing_length,
+            "outer_diameter_m": g.outer_diameter,
+            "stator_mass_kg": g.stator_mass(),
+            "coil_mass_kg": g.coil_mass(self.pole_coil_turns),
+            "magnet_mass_kg": g.magnet_mass(),
+            "back_iron_mass_kg": g.back_iron_mass(),
+        }
+
+    def report_extra(self) -> dict[str, float]:
+        """The closed-form stiffnesses (eqs. 15-16) beside the circuit's, for the report."""
+        return {
+            "position_stiffness_closed_form_N_per_m": self.position_stiffness_closed_form,
+            "current_stiffness_closed_form_N_per_A": self.current_stiffness_closed_form,
+        }

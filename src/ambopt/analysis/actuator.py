@@ -10,8 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..actuators.capacity import LoadCapacity, force_map, load_capacity
-from ..actuators.heteropolar import HeteropolarAMB
-from ..actuators.homopolar import HomopolarAMB
+from ..actuators.protocol import Actuator
 from ..system.model import BearingModel, System
 
 __all__ = ["ActuatorResult", "actuator_report"]
@@ -57,7 +56,7 @@ class ActuatorResult:
         return d
 
 
-def _maps(act: HeteropolarAMB | HomopolarAMB, i_max: float) -> dict[str, Any]:
+def _maps(act: Actuator, i_max: float) -> dict[str, Any]:
     g = act.air_gap
     disp = np.array([-0.5, -0.25, 0.0, 0.25, 0.5]) * g
     bias = getattr(act, "bias_current", None)
@@ -76,15 +75,11 @@ def _maps(act: HeteropolarAMB | HomopolarAMB, i_max: float) -> dict[str, Any]:
     }
 
 
-def _pole_densities(act: HeteropolarAMB | HomopolarAMB, load: LoadCapacity) -> dict[str, Any]:
+def _pole_densities(act: Actuator, load: LoadCapacity) -> dict[str, Any]:
     s0 = act.state(0.0, 0.0, 0.0, 0.0)
     s1 = act.state(0.0, 0.0, 0.0, load.current)
-    if isinstance(act, HeteropolarAMB):
-        labels = ["+y", "+z", "-y", "-z"]
-    else:
-        labels = [f"{p}{d}" for p in ("A", "B") for d in ("+y", "+z", "-y", "-z")]
     return {
-        "labels": labels,
+        "labels": list(act.pole_labels),
         "bias_T": np.abs(s0.gap_flux_density).tolist(),
         "at_load_capacity_T": np.abs(s1.gap_flux_density).tolist(),
         "control_current_A": load.current,
@@ -92,7 +87,7 @@ def _pole_densities(act: HeteropolarAMB | HomopolarAMB, load: LoadCapacity) -> d
 
 
 @lru_cache(maxsize=32)
-def _actuator_data(act: HeteropolarAMB | HomopolarAMB) -> tuple[LoadCapacity, dict[str, Any]]:
+def _actuator_data(act: Actuator) -> tuple[LoadCapacity, dict[str, Any]]:
     """Load capacity and maps of an actuator (cached: identical bearings share them)."""
     load = load_capacity(act, axis=1, n_scan=61)
     extra: dict[str, Any] = {
@@ -102,31 +97,9 @@ def _actuator_data(act: HeteropolarAMB | HomopolarAMB) -> tuple[LoadCapacity, di
         "force_map": _maps(act, max(2 * load.current, 1.0)),
         "pole_flux_density": _pole_densities(act, load),
     }
-    if isinstance(act, HomopolarAMB):
-        extra["position_stiffness_closed_form_N_per_m"] = act.position_stiffness_closed_form
-        extra["current_stiffness_closed_form_N_per_A"] = act.current_stiffness_closed_form
-        if act.geometry is not None:
-            g = act.geometry
-            extra["geometry"] = {
-                "pole_width_m": g.pole_width,
-                "coil_thickness_m": g.coil_thickness,
-                "coil_length_m": g.coil_length(act.pole_coil_turns),
-                "bearing_length_m": g.bearing_length,
-                "outer_diameter_m": g.outer_diameter,
-                "stator_mass_kg": g.stator_mass(),
-                "coil_mass_kg": g.coil_mass(act.pole_coil_turns),
-                "magnet_mass_kg": g.magnet_mass(),
-                "back_iron_mass_kg": g.back_iron_mass(),
-            }
-    elif act.geometry is not None:
-        g = act.geometry
-        extra["geometry"] = {
-            "pole_length_m": g.pole_length,
-            "coil_thickness_m": g.coil_thickness,
-            "coil_length_m": g.coil_length(act.pole_coil_turns),
-            "stator_mass_kg": g.stator_mass(),
-            "coil_mass_kg": g.coil_mass(act.pole_coil_turns),
-        }
+    extra.update(act.report_extra())
+    if act.geometry is not None:
+        extra["geometry"] = act.report_geometry()
     return load, extra
 
 

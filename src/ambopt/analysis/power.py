@@ -33,7 +33,6 @@ from typing import Any
 import numpy as np
 
 from .. import losses as L
-from ..actuators.heteropolar import HeteropolarAMB
 from ..config.schema import CoreLossConfig, LossesConfig, ThermalConfig
 from ..thermal import Boundary, SectorGeometry, gap_h, mesh_sector, solve_sector
 from ..thermal.fem import ThermalSolution
@@ -169,31 +168,6 @@ def _material(spec, magnetic_name: str, magnetic_cfg) -> L.CoreLossMaterial:
     return L.core_loss_material(spec)
 
 
-def _bearing_dims(act) -> dict[str, float] | None:
-    """Rotor radius, stack length, actuator length, stator iron volume, n_poles, lamination
-    depth default (None without a geometry)."""
-    g = act.geometry
-    if g is None:
-        return None
-    if isinstance(act, HeteropolarAMB):
-        return {
-            "rotor_radius": g.rotor_radius,
-            "stack_length": g.pole_length,
-            "actuator_length": g.pole_length,
-            "stator_volume": g.stator_area * g.pole_length,
-            "n_poles": g.n_poles,
-            "depth": g.rotor_radius - g.journal_radius if g.journal_radius > 0 else g.pole_width,
-        }
-    return {
-        "rotor_radius": g.rotor_radius,
-        "stack_length": 2 * g.pole_length,
-        "actuator_length": g.bearing_length,
-        "stator_volume": g.stator_mass() / g.stator_density,
-        "n_poles": g.n_poles,
-        "depth": g.pole_width,
-    }
-
-
 def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> BearingLoss:
     """Loss components of one magnetic bearing at its operating point."""
     act = bm.actuator
@@ -203,14 +177,9 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
     omega = op.speed_rpm * math.pi / 30
     comp = dict.fromkeys(COMPONENTS, math.nan)
     det: dict[str, Any] = {"operating_point": op.source, "speed_rpm": op.speed_rpm}
-    hetero = isinstance(act, HeteropolarAMB)
     # ohmic
     R = act.coil_resistance
-    i_c = op.control_current_A
-    if hetero:  # loops +y, +z, −y, −z
-        loops = act.coil_current(np.vstack([i_c[0], i_c[1], -i_c[0], -i_c[1]]))
-    else:  # axes y, z
-        loops = i_c
+    loops = act.coil_group_currents(op.control_current_A)
     coils_per_group = 2  # a loop's two pole coils; an axis's two coils in series
     coil_loss: list[float] = []
     if R is not None:
@@ -223,18 +192,12 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
         det["ohmic_skipped"] = "needs coil_resistance_ohm or a geometry"
     # flux
     B = op.gap_flux_density_T
-    b_bias = act.bias_flux_density
-    if hetero:
-        b_rotor = float(np.max(np.abs(B)))
-        f_eff = act_npoles(act) / 2 * f_rot
-    else:
-        b_rotor = float(np.max(np.abs(np.abs(B) - b_bias)))
-        f_eff = f_rot
+    b_rotor, f_eff = act.rotor_flux(B, f_rot)
     Ba = np.abs(B)
     db_stator = float(np.max(0.5 * (Ba.max(axis=1) - Ba.min(axis=1))))
     det.update({"rotor_flux_density_T": b_rotor, "rotor_frequency_hz": f_eff,
                 "stator_flux_amplitude_T": db_stator, "stator_frequency_hz": f_rot})  # fmt: skip
-    dims = _bearing_dims(act)
+    dims = act.loss_dimensions()
     mm = cfg.magnetic_materials
     rot_mat = _material(settings.rotor_core, bcfg.rotor_material, mm.get(bcfg.rotor_material))
     st_mat = _material(settings.stator_core, bcfg.stator_material, mm.get(bcfg.stator_material))
@@ -247,7 +210,9 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
         vol = math.pi * (rr**2 - (rr - depth) ** 2) * dims["stack_length"]
         det["rotor_lamination_volume_m3"] = vol
         comp["rotor_rotational_hysteresis"] = (
-            float(L.rotational_hysteresis_density(b_rotor, f_eff)) * vol if hetero else 0.0
+            float(L.rotational_hysteresis_density(b_rotor, f_eff)) * vol
+            if act.rotor_flux_rotates
+            else 0.0
         )
         comp["rotor_alternating_hysteresis"] = vol * float(
             L.alternating_hysteresis_density(
@@ -274,15 +239,7 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
     if "rotor_and_stator_skipped" in det:
         skipped += [c for c in COMPONENTS if c != "ohmic"]
     det["skipped_components"] = skipped
-    return BearingLoss(bm.name, "heteropolar" if hetero else "homopolar", comp, coil_loss, det)
-
-
-def act_npoles(act) -> int:
-    """Poles in the lamination plane (8 for the 8-pole layout, 4 otherwise)."""
-    g = act.geometry
-    if g is not None:
-        return int(g.n_poles)
-    return 8 if isinstance(act, HeteropolarAMB) and act.pole_angle else 4
+    return BearingLoss(bm.name, act.kind, comp, coil_loss, det)
 
 
 def power_loss(system, study=None) -> tuple[list[BearingLoss], dict[str, Any]]:
@@ -324,7 +281,7 @@ def coil_conductivity(k_cu: float, k_ins: float, fill: float) -> float:
 def sector_geometry(act) -> SectorGeometry:
     """The stator sector of an actuator with a geometry."""
     g = act.geometry
-    outer = g.stator_outer_radius if isinstance(act, HeteropolarAMB) else g.stator_radius
+    outer = act.sector_outer_radius
     return SectorGeometry(
         n_poles=int(g.n_poles),
         pole_tip_radius=g.pole_tip_radius,
@@ -341,7 +298,6 @@ def sector_heat(act, loss: BearingLoss, settings: ThermalConfig) -> tuple[dict, 
     """Volumetric heat per region (W/m³) and the windage flux on the pole faces (W/m²)."""
     g = act.geometry
     sec = sector_geometry(act)
-    hetero = isinstance(act, HeteropolarAMB)
     p_coil = max(loss.coil_loss_W) if loss.coil_loss_W else 0.0
     if settings.coil_heat == "volume":
         q_coil = p_coil / (sec.coil_area * g.turn_length)
@@ -353,7 +309,7 @@ def sector_heat(act, loss: BearingLoss, settings: ThermalConfig) -> tuple[dict, 
     # the homopolar sector is the coil plane: half the stator iron, half the windage
     q_core = core / vol if vol and math.isfinite(vol) else 0.0
     wind = loss.components["windage"]
-    wind = (wind if math.isfinite(wind) else 0.0) * (1.0 if hetero else 0.5)
+    wind = (wind if math.isfinite(wind) else 0.0) * act.windage_share
     face = 2 * sec.pole_tip_radius * math.asin(0.5 * sec.pole_width / sec.pole_tip_radius)
     q_face = wind / (sec.n_poles * face * sec.axial_length)
     return {"coil": q_coil, "pole": q_core, "yoke": q_core}, q_face

@@ -250,6 +250,7 @@ class Evaluator:
         """Config and actuator models only (mass, feasibility): the rotor is built in the
         next stage, so that a design that fails here costs a few milliseconds."""
         from ..actuators.build import build_actuator
+        from ..actuators.protocol import actuator_types
 
         cfg = self.config(x, "operation")
         ctx["config"] = cfg
@@ -258,7 +259,7 @@ class Evaluator:
         bl = []
         for b in cfg.bearings:
             d: dict[str, Any] = {"name": b.name, "type": b.type}
-            if b.type in ("heteropolar", "homopolar"):
+            if b.type in actuator_types():
                 act = build_actuator(b, cfg)
                 d.update({"mass_kg": act.mass, "coil_resistance_ohm": act.coil_resistance,
                           "constraints": [c.to_dict() for c in act.constraints()]})  # fmt: skip

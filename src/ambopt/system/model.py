@@ -13,8 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..actuators.build import build_actuator
-from ..actuators.heteropolar import HeteropolarAMB
-from ..actuators.homopolar import HomopolarAMB
+from ..actuators.protocol import Actuator
 from ..config.schema import IdealPD, LinearBearing, SystemConfig
 from ..rotor.assembly import RotorModel, build_rotor
 
@@ -32,7 +31,7 @@ class BearingModel:
     type: str
     k: np.ndarray
     c: np.ndarray
-    actuator: HeteropolarAMB | HomopolarAMB | None = None
+    actuator: Actuator | None = None
     proportional_A_per_m: float = 0.0
     derivative_A_s_per_m: float = 0.0
 
