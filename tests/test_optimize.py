@@ -338,6 +338,25 @@ def test_dask_local_cluster_gives_the_local_front(tmp_path):
     assert _front(d) == _front(local)
 
 
+def test_a_lost_dask_worker_is_not_a_design(zdt_run, tmp_path):
+    """SIGKILL to one of two Dask worker processes mid-run: the scheduler reruns its tasks
+    elsewhere (or the driver resubmits them after a KilledWorker); the run ends on the
+    uninterrupted front with no design stored as failed."""
+    distributed = pytest.importorskip("distributed")
+    prob, full, _n = zdt_run
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:  # fmt: skip
+        with distributed.Client(cluster) as client:
+            pids = list(client.run(os.getpid).values())
+        out = tmp_path / "dask"
+        p = _run_until(prob, out, 40, "--scheduler", cluster.scheduler_address)
+        os.kill(pids[0], signal.SIGKILL)
+        _out, err = p.communicate(timeout=180)
+        assert p.returncode == 0, err
+    assert _front(out) == _front(full)
+    assert _statuses(out / "evaluations.sqlite") <= {"ok", "infeasible"}
+
+
 # ---------------------------------------------------------------- rotordynamic problem
 @pytest.fixture(scope="module")
 def homb_problem():
