@@ -615,7 +615,7 @@ def test_inline_run_stores_each_design_before_the_next_and_resumes(tmp_path):
 def test_an_unconverged_static_equilibrium_is_infeasible_with_that_reason():
     """Table 10's design A without catchers under a 40 kN static load, four times its load
     capacity: there is no equilibrium, so the unbalance transient's start is not one, and
-    the design fails its operating stage saying so (not with the closed gap that
+    the design fails its unbalance-transient stage saying so (not with the closed gap that
     follows).  At its own 8 kN load the same design passes."""
     sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
     from reproduce_ch9 import TABLE10
@@ -644,7 +644,7 @@ def test_a_transient_without_steady_state_does_not_score(homb_problem):
     """Cut to 0.06 s, the unbalance transient of a feasible design has not settled (its
     orbit changes by more than 1 % from one window to the next): the steady amplitude,
     ratio and zone are null, the last window's amplitude is reported as such, and the
-    design fails its operating stage; at its default length it settles."""
+    design fails its unbalance-transient stage; at its default length it settles."""
     prob, ev = homb_problem
     x = [0.04, 5e-4, 0.018, 0.036, 0.002, 0.002, 54, 0.09, 43.387, 0.769]
     over = {**prob.overrides, "transient.unbalance.duration_s": 0.06}

@@ -1,7 +1,7 @@
 """Staged evaluation of one design (reference § 8.1.3, Fig. 70).
 
 Stages run in order — geometry (config, actuator feasibility), stability (closed-loop
-modes), levitation, operating (unbalance transient under gravity and static loads),
+modes), levitation, unbalance_transient (the operating point under gravity and static loads),
 losses, thermal, sensitivity — and only as far as the problem's objectives and
 constraints need.  A design that violates a constraint of a stage stops there: the later
 stages are skipped and its constraint violation is
@@ -326,7 +326,7 @@ class Evaluator:
         results["levitation"] = _scalars(study.summary)
         _require_ok(study.summary, "levitation")
 
-    def _stage_operating(self, x, ctx, results, extra) -> None:
+    def _stage_unbalance_transient(self, x, ctx, results, extra) -> None:
         from ..analysis import transient as trn
 
         study = trn.unbalance_transient(ctx["system"], self._plant(ctx, "system"))

@@ -89,7 +89,7 @@ RESULT_KEYS: dict[str, dict[str, str]] = {
         "settling_time_s": "num",
         **_PEAKS,
     },
-    # the operating stage
+    # the unbalance-transient stage (the operating point)
     "unbalance_transient": {
         **_RUN,
         "speed_rpm": "num",

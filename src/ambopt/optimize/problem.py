@@ -66,14 +66,24 @@ __all__ = [
 ]
 
 # evaluation stages in order, and which results section each one produces
-STAGES = ("geometry", "stability", "levitation", "operating", "losses", "thermal", "sensitivity")
+# (each named after the results section it produces; the unbalance transient under gravity
+# and the static loads is the operating point the losses and the thermal model use)
+STAGES = (
+    "geometry",
+    "stability",
+    "levitation",
+    "unbalance_transient",
+    "losses",
+    "thermal",
+    "sensitivity",
+)
 SECTION_STAGE = {
     "variables": "geometry",
     "bearings": "geometry",
     "rotor": "stability",
     "modal": "stability",
     "levitation": "levitation",
-    "unbalance_transient": "operating",
+    "unbalance_transient": "unbalance_transient",
     "power_loss_W": "losses",
     "thermal": "thermal",
     "sensitivity": "sensitivity",
