@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -482,3 +484,48 @@ def test_the_actuator_types_implement_the_protocol_and_register_once():
 
     with pytest.raises(ValueError, match="registered: heteropolar, homopolar"):
         build(Odd(), None)
+
+
+def test_a_registered_actuator_type_runs_through_analyze():
+    """A new type is one model class, one config model and ``register_actuator``: a toy
+    type (the homopolar model under another tag) is accepted as ``type = "toy"`` in a
+    config, built through the registry, and ``analyze`` gives the numbers of the type it
+    copies, every analysis included (nothing downstream dispatches on the tag)."""
+    import dataclasses
+    from typing import Literal
+
+    from ambopt.actuators import protocol
+    from ambopt.actuators.build import _homopolar
+    from ambopt.actuators.homopolar import HomopolarAMB
+    from ambopt.config import bearings as cb
+    from ambopt.config.schema import HomopolarBearing
+
+    class ToyBearing(HomopolarBearing):
+        type: Literal["toy"]
+
+    @dataclasses.dataclass(frozen=True)
+    class ToyAMB(HomopolarAMB):
+        kind = "toy"
+
+    def build_toy(b, cfg):
+        base = _homopolar(b, cfg)
+        return ToyAMB(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)})
+
+    data = tomllib.loads(Path(ambopt.example_path("homb_opt_base")).read_text())
+    ref = ambopt.analyze(ambopt.parse_config(data)).to_dict()
+    protocol.register_actuator("toy", ToyBearing, build_toy)
+    try:
+        for b in data["bearings"]:
+            b["type"] = "toy"
+        cfg = ambopt.parse_config(data)
+        assert type(cfg.bearings[0]) is ToyBearing
+        res = ambopt.analyze(cfg).to_dict()
+    finally:
+        del protocol._TYPES["toy"], cb.BEARING_CONFIGS["toy"]
+    assert res["bearings"][0]["type"] == "toy"
+    np.testing.assert_allclose(res["modal"]["natural_frequencies_hz"],
+                               ref["modal"]["natural_frequencies_hz"], rtol=1e-12)  # fmt: skip
+    assert res["bearings"][0]["load_capacity_N"] == ref["bearings"][0]["load_capacity_N"]
+    for sec, key in (("levitation", "lift_margin_m"), ("unbalance_transient", "steady_amplitude_m"),
+                     ("power_loss_W", "total"), ("sensitivity", "peak")):  # fmt: skip
+        assert res[sec][key] == pytest.approx(ref[sec][key], rel=1e-9), (sec, key)

@@ -4,8 +4,8 @@ An actuator type is one model class implementing ``Actuator`` and one builder fr
 bearing config (``register``); everything downstream (the closed loop and the transient
 plant, the load capacity and force maps, the losses, the thermal sector, the report and
 the optimizer's geometry stage) reads it through this protocol and dispatches on nothing
-else.  The bearing configs of the shipped types are a tagged union in
-``config.schema``; ``register`` checks that a new type's tag is not taken.
+else.  ``register_actuator`` adds a type: its bearing config model joins the configs' tagged
+union (``config.bearings.BEARING_CONFIGS``) and its builder this registry.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import Any, Protocol, runtime_checkable
 
 from numpy.typing import NDArray
 
-__all__ = ["Actuator", "actuator_types", "build", "register"]
+__all__ = ["Actuator", "actuator_types", "build", "register", "register_actuator"]
 
 
 @runtime_checkable
@@ -130,6 +130,20 @@ def register(kind: str, builder: Callable[[Any, Any], Actuator]) -> None:
     if kind in _TYPES or kind == "linear":
         raise ValueError(f"actuator type {kind!r} is registered already")
     _TYPES[kind] = builder
+
+
+def register_actuator(
+    kind: str, config_model: type, builder: Callable[[Any, Any], Actuator]
+) -> None:
+    """Add an actuator type: its bearing config model (``type = kind`` in a config) and
+    the builder of its model.  All that reads actuators then takes it."""
+    from ..config.bearings import register_bearing_config
+
+    _load_builtin()
+    if kind in _TYPES:
+        raise ValueError(f"actuator type {kind!r} is registered already")
+    register_bearing_config(kind, config_model)
+    register(kind, builder)
 
 
 def actuator_types() -> tuple[str, ...]:

@@ -4,12 +4,11 @@ their geometries, sensors."""
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import (
-    Discriminator,
     Field,
-    Tag,
+    PlainValidator,
     model_validator,
 )
 
@@ -237,12 +236,40 @@ def _bearing_type(v: object) -> str:
     return str(getattr(v, "type", "linear"))
 
 
-Bearing = Annotated[
-    Annotated[LinearBearing, Tag("linear")]
-    | Annotated[HeteropolarBearing, Tag("heteropolar")]
-    | Annotated[HomopolarBearing, Tag("homopolar")],
-    Discriminator(_bearing_type),
-]
+class BearingRegistry(dict):
+    """The bearing config model of each ``type`` tag: the shipped ones, and any that
+    ``register_bearing_config`` adds (an actuator type is one module plus its config
+    model; ``actuators.protocol.register_actuator`` registers both)."""
+
+
+BEARING_CONFIGS = BearingRegistry(
+    linear=LinearBearing, heteropolar=HeteropolarBearing, homopolar=HomopolarBearing
+)
+
+
+def register_bearing_config(tag: str, model: type[_Strict]) -> None:
+    """Make ``type = tag`` a bearing of the config model ``model``."""
+    if tag in BEARING_CONFIGS:
+        raise ValueError(f"bearing type {tag!r} is registered already")
+    BEARING_CONFIGS[tag] = model
+
+
+def _validate_bearing(v: object) -> object:
+    """A bearing table validated by the model its ``type`` names (a tagged union whose
+    members come from the registry; the errors keep the table's own paths)."""
+    if isinstance(v, tuple(BEARING_CONFIGS.values())):
+        return v
+    tag = _bearing_type(v)
+    model = BEARING_CONFIGS.get(tag)
+    if model is None:
+        raise ValueError(
+            f"type: unknown bearing type {tag!r} (one of: {', '.join(BEARING_CONFIGS)})"
+        )
+    return model.model_validate(v)
+
+
+# a bearing: any registered type (the registry is also read by ``fields.field_at``)
+Bearing = Annotated[Any, PlainValidator(_validate_bearing), BEARING_CONFIGS]
 
 
 class Sensor(_Strict):

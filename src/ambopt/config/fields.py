@@ -60,7 +60,15 @@ def _members(annotation: Any) -> list[Any]:
     """The non-None members of a union (after unwrapping Annotated)."""
     a = annotation
     while typing.get_origin(a) is Annotated:
-        a = typing.get_args(a)[0]
+        args = typing.get_args(a)
+        for meta in args[1:]:  # a registry-driven union (the bearings): its models
+            if (
+                isinstance(meta, dict)
+                and meta
+                and all(isinstance(m, type) and issubclass(m, BaseModel) for m in meta.values())
+            ):
+                return list(meta.values())
+        a = args[0]
     if typing.get_origin(a) in (Union, types.UnionType):
         out = []
         for m in typing.get_args(a):
