@@ -111,7 +111,7 @@ def short_rotor_one_amb(control=None):
                     "layout": "c_core",
                     "name": "amb",
                     "node": 2,
-                    "turns": 500,
+                    "turns": 250,  # per pole coil: Table 3's loop of 500
                     "bias_current_A": 1.0,
                     "air_gap_m": 5e-4,
                     "gap_area_m2": 0.01,

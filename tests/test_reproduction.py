@@ -192,3 +192,17 @@ def test_fig97_top_coil_current_of_point_a(ch9_reference):
     assert coils["+z"] == pytest.approx(11.2, rel=0.10)
     assert coils["+y"] == pytest.approx(4.0, rel=0.02)  # the bias current: no y load
     assert coils["-z"] == 0.0  # unipolar: I_b − i_c < 0 is clipped
+
+
+def test_table3_turns_enter_per_pole_coil():
+    """Table 3 prints "Number of coil turns N 500" for the C-core loop of eq. 28 (MMF N·I).
+    ``turns`` means the turns of one pole coil for every bearing (issue 14), and a C-core
+    loop threads its two coils: the shipped heavy rotor holds 250 per coil, and the model's
+    loop MMF turns are the printed 500."""
+    cfg = load_config(example_path("heavy_rotor_hemb"))
+    from ambopt.actuators.build import build_actuator
+
+    for b in cfg.bearings:
+        assert b.layout == "c_core" and b.turns == 500 / 2
+        act = build_actuator(b, cfg)
+        assert act.turns == 500 and act.pole_coil_turns == 250

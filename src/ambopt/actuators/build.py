@@ -37,8 +37,10 @@ def curve_of(m: MagneticMaterial) -> BHCurve:
 def _heteropolar(b: HeteropolarBearing, cfg: SystemConfig) -> HeteropolarAMB:
     conv = cfg.readings
     if b.layout == "c_core":
-        # Table 3's C-core: N is the loop's turns (the MMF of eqs. 22-28), N/2 per coil
-        mmf_turns, coil_turns = float(b.turns), 0.5 * b.turns
+        # a C-core loop threads its two pole coils: MMF 2 N I (Table 3's N = 500 of eq. 28
+        # is the loop's, so 250 per coil)
+        coil_turns = float(b.turns)
+        mmf_turns = 2.0 * coil_turns
     else:
         # Tables 9-10: N turns on each of the 8 pole coils (eq. 158); a loop threads
         # both coils of its pole pair (2 N I) or, as eqs. 22-28 read, N I

@@ -134,9 +134,9 @@ class HeteropolarBearing(_AMBBase):
 
     Either a circuit (``stator_path_m``, ``rotor_path_m`` and optional areas, which
     default to the gap area; the reference's Table 3 form) or a ``geometry`` from
-    which the paths, mass, coil and feasibility follow.  ``turns``: for the 8-pole layout
-    the turns of each pole coil (the N of the reference's Tables 9-10); for the C-core the
-    turns of the loop (N/2 on each of its two coils).
+    which the paths, mass, coil and feasibility follow.  ``turns``: the turns of each pole
+    coil, for both layouts and for the homopolar bearing too (the N of the reference's
+    Tables 9-10; Table 3's N = 500 is the C-core loop's, two coils of 250).
 
     Each loop's coils carry I_b + i_c (the loop facing the control direction) or
     I_b − i_c (the opposite loop), i_c the amplifier's control current.  ``coil_drive``:
