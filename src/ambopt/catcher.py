@@ -19,7 +19,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["CatcherBearing", "contact_force"]
+from .jit import jit
+
+__all__ = ["CatcherBearing", "contact_force", "contact_law"]
 
 
 @dataclass(frozen=True)
@@ -35,21 +37,40 @@ class CatcherBearing:
     slip_regularization: float = 1e-3
 
 
+@jit
+def contact_law(
+    y: float,
+    z: float,
+    vy: float,
+    vz: float,
+    spin: float,
+    clearance: float,
+    stiffness: float,
+    damping: float,
+    friction: float,
+    journal_radius: float,
+    slip_regularization: float,
+) -> tuple[float, float, float]:
+    """The contact law of the module docstring: (F_y, F_z) in N and the friction torque
+    about x in N·m on the rotor.  Compiled; the transient kernels and ``contact_force``
+    (the reference path) both call this one function."""
+    e = math.sqrt(y * y + z * z)
+    pen = e - clearance
+    if pen <= 0.0 or e == 0.0:
+        return 0.0, 0.0, 0.0
+    ny, nz = y / e, z / e
+    fn = max(stiffness * pen + damping * (ny * vy + nz * vz), 0.0)
+    ty, tz = -nz, ny
+    slip = vy * ty + vz * tz + spin * journal_radius
+    ff = friction * fn * math.tanh(slip / slip_regularization)
+    return -fn * ny - ff * ty, -fn * nz - ff * tz, -ff * journal_radius
+
+
 def contact_force(
     cb: CatcherBearing, y: float, z: float, vy: float, vz: float, spin: float
 ) -> tuple[float, float, float]:
     """Force (F_y, F_z) in N and friction torque about x in N·m on the rotor."""
-    e = math.hypot(y, z)
-    pen = e - cb.clearance
-    if pen <= 0.0 or e == 0.0:
-        return 0.0, 0.0, 0.0
-    ny, nz = y / e, z / e
-    edot = ny * vy + nz * vz
-    fn = max(cb.stiffness * pen + cb.damping * edot, 0.0)
-    ty, tz = -nz, ny
-    slip = vy * ty + vz * tz + spin * cb.journal_radius
-    s = math.tanh(slip / cb.slip_regularization)
-    ff = cb.friction * fn * s
-    fy = -fn * ny - ff * ty
-    fz = -fn * nz - ff * tz
-    return fy, fz, -ff * cb.journal_radius
+    return contact_law(
+        y, z, vy, vz, spin, cb.clearance, cb.stiffness, cb.damping, cb.friction,
+        cb.journal_radius, cb.slip_regularization,
+    )  # fmt: skip

@@ -29,25 +29,9 @@ import numpy as np
 
 from ..actuators.bh import MU0
 from ..actuators.circuit import GAP_CLOSED_FRACTION
-
-try:  # numba is a core dependency; the fallback keeps the interpreter path usable
-    from numba import njit as _numba_njit
-
-    def _jit(f):
-        return _numba_njit(cache=True, error_model="numpy")(f)
-
-    def _jit_reassoc(f):
-        # reassociation and contraction only (no nnan/ninf): lets LLVM vectorize the
-        # dot-product reductions; the finiteness checks elsewhere stay valid
-        return _numba_njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract"})(f)
-
-except ImportError:  # pragma: no cover
-
-    def _jit(f):
-        return f
-
-    _jit_reassoc = _jit
-
+from ..catcher import contact_law
+from ..jit import jit as _jit
+from ..jit import jit_reassoc as _jit_reassoc
 
 # status codes of the integrator
 OK, NONFINITE, GAP_CLOSED, CIRCUIT_FAILED = 0, 1, 2, 3
@@ -406,17 +390,7 @@ def inputs(t, step, x, u, model, scratch, need_flux):
                 cats[c, 4],
                 cats[c, 5],
             )
-            e = math.sqrt(cy * cy + cz * cz)
-            pen = e - clr
-            if pen > 0.0 and e > 0.0:
-                ny_, nz_ = cy / e, cz / e
-                fn = max(kc * pen + cc * (ny_ * vy + nz_ * vz), 0.0)
-                ty, tz = -nz_, ny_
-                slip = vy * ty + vz * tz + om * rj
-                ff = mu * fn * math.tanh(slip / vreg)
-                fyc = -fn * ny_ - ff * ty
-                fzc = -fn * nz_ - ff * tz
-                tq = -ff * rj
+            fyc, fzc, tq = contact_law(cy, cz, vy, vz, om, clr, kc, cc, mu, rj, vreg)
         u[off + 2 * c] = fyc
         u[off + 2 * c + 1] = fzc
         fcat[3 * c] = fyc

@@ -1,0 +1,25 @@
+"""The numba decorators of the compiled paths (one place, so that every compiled law is
+compiled alike).  ``NUMBA_DISABLE_JIT=1`` runs the same source in the interpreter: the
+interpreted twin of the tests."""
+
+from __future__ import annotations
+
+__all__ = ["jit", "jit_reassoc"]
+
+try:  # numba is a core dependency; the fallback keeps the interpreter path usable
+    from numba import njit as _numba_njit
+
+    def jit(f):
+        return _numba_njit(cache=True, error_model="numpy")(f)
+
+    def jit_reassoc(f):
+        # reassociation and contraction only (no nnan/ninf): lets LLVM vectorize the
+        # dot-product reductions; the finiteness checks elsewhere stay valid
+        return _numba_njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract"})(f)
+
+except ImportError:  # pragma: no cover
+
+    def jit(f):
+        return f
+
+    jit_reassoc = jit
