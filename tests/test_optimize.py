@@ -283,6 +283,12 @@ def test_a_store_in_use_damaged_or_emptied_is_refused_and_left_untouched(zdt_run
         assert p.returncode == 2 and "in use by another run" in err and "Traceback" not in err
     finally:
         lock.close()
+    hashed = tmp_path / "run#1?%"  # characters an SQLite URI must escape
+    shutil.copytree(full, hashed)
+    p = _cli("optimize", str(prob), "--out", str(hashed), "--resume")
+    _out, err = p.communicate(timeout=60)
+    assert p.returncode == 0, err
+    assert sorted(x.name for x in tmp_path.iterdir() if x.name.startswith("run")) == [hashed.name]
     good = (full / "evaluations.sqlite").read_bytes()
     bad = {"truncated": good[: len(good) // 3], "zeroed": bytes(len(good)), "emptied": b"",
            "foreign": b"not a database at all\n" * 100}  # fmt: skip
@@ -336,6 +342,50 @@ def test_dask_local_cluster_gives_the_local_front(tmp_path):
         _out, err = q.communicate(timeout=180)
         assert q.returncode == 0, err
     assert _front(d) == _front(local)
+
+
+class _FirstTryLosesItsConnection:
+    """An evaluator whose first attempt at every third design fails as a lost Dask
+    connection would (markers in a folder: shared however the task is pickled)."""
+
+    def __init__(self, inner, folder: Path) -> None:
+        self.inner, self.folder = inner, folder
+
+    def __call__(self, x):
+        from distributed.comm.core import CommClosedError
+
+        from ambopt.optimize.store import design_key
+
+        key = design_key(np.asarray(x, dtype=float))
+        mark = self.folder / key
+        if int(key, 16) % 3 == 0 and not mark.exists():
+            mark.write_text("lost")
+            raise CommClosedError("connection to the worker lost")
+        return self.inner(x)
+
+
+def test_dask_resubmits_a_design_whose_connection_was_lost(tmp_path):
+    """With impure tasks a resubmitted design is a new Dask task (with Dask's default
+    pure=True the executor handed back the same failed future, so a retry never ran): the
+    run ends on the front of an uninterrupted one, nothing stored as failed."""
+    distributed = pytest.importorskip("distributed")
+    from ambopt.optimize.store import Store
+
+    prob, base = load_problem(_write(tmp_path, "z", "analytic:zdt1", population=8,
+                                     generations=3))  # fmt: skip
+    ev = make_evaluator(prob, base)
+    (tmp_path / "marks").mkdir()
+    flaky = _FirstTryLosesItsConnection(ev, tmp_path / "marks")
+    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=2,
+                                  dashboard_address=None) as cluster:  # fmt: skip
+        with distributed.Client(cluster) as client:
+            r = run_optimization(prob, flaky, tmp_path / "d", client.get_executor(pure=False),
+                                 seed=3)  # fmt: skip
+    assert any((tmp_path / "marks").iterdir())  # some designs did lose their first try
+    ref = run_optimization(prob, ev, tmp_path / "ref", seed=3)
+    assert np.array_equal(r.X, ref.X)
+    recs = Store(tmp_path / "d" / "evaluations.sqlite").all()
+    assert all(d["status"] != "failed" for d in recs)
 
 
 def test_a_lost_dask_worker_is_not_a_design(zdt_run, tmp_path):

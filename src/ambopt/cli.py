@@ -125,7 +125,9 @@ def _executor(args: argparse.Namespace):
             raise UsageError("--scheduler needs dask[distributed] (pip install "
                              "'ambopt[cluster]')") from None  # fmt: skip
         client = Client(args.scheduler)
-        return client.get_executor(), None, client.close
+        # impure tasks: a resubmitted design is a new task (with the default pure=True
+        # Dask would hand back the failed future of the same key)
+        return client.get_executor(pure=False), None, client.close
     workers = 1 if args.workers is None else args.workers
     if workers < 1:
         raise UsageError(f"--workers must be >= 1 (got {workers})")

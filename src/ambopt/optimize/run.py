@@ -67,11 +67,14 @@ MAX_ATTEMPTS = 3
 
 def executor_failure(exc: BaseException) -> bool:
     """True for a failure of the executor rather than of the evaluation: a broken process
-    pool, a cancelled future, a lost Dask worker or connection.  (``Evaluator`` never
-    raises, so what else comes out of a future is the evaluation's own error.)"""
+    pool, a cancelled future, a lost Dask worker or connection, a task that could not be
+    pickled or unpickled (a worker without ambopt, or another version of it).
+    (``Evaluator`` never raises, so what else comes out of a future is the evaluation's
+    own error.)"""
+    import pickle
     from concurrent.futures import BrokenExecutor, CancelledError
 
-    if isinstance(exc, BrokenExecutor | CancelledError):
+    if isinstance(exc, BrokenExecutor | CancelledError | ImportError | pickle.PickleError):
         return True
     mod = type(exc).__module__ or ""
     return mod.startswith(("distributed", "dask")) or type(exc).__name__ in (
@@ -89,8 +92,10 @@ class _Executors:
     def renew(self, why: BaseException) -> None:
         if self._renew is None:
             raise ExecutorFailedError(f"the executor broke ({type(why).__name__}: {why}) and "
-                                  "cannot be renewed") from why  # fmt: skip
-        self.current = self._renew()
+                                      "cannot be renewed") from why  # fmt: skip
+        old, self.current = self.current, self._renew()
+        if self.current is not old:  # the broken one's processes must not linger
+            old.shutdown(wait=False, cancel_futures=True)
 
 
 def _completed(pool: _Executors, evaluator, X: np.ndarray, todo: dict[int, str]):
@@ -106,11 +111,32 @@ def _completed(pool: _Executors, evaluator, X: np.ndarray, todo: dict[int, str])
             except Exception as exc:  # recorded as a failed design
                 yield i, None, exc
         return
+    from concurrent.futures import BrokenExecutor
+
     pending = list(todo)
     attempts = dict.fromkeys(pending, 0)
+
+    def failed(i: int, exc: BaseException) -> None:
+        attempts[i] += 1
+        if attempts[i] >= MAX_ATTEMPTS:
+            raise ExecutorFailedError(
+                f"the executor failed {attempts[i]} times on a design in flight "
+                f"({type(exc).__name__}: {exc})"
+            ) from exc
+
     while pending:
-        futures = {pool.current.submit(evaluator, [float(v) for v in X[i]]): i for i in pending}
-        again, broken = [], None
+        futures, again, broken = {}, [], None
+        for k, i in enumerate(pending):
+            try:  # a pool that broke during the submission refuses the rest
+                futures[pool.current.submit(evaluator, [float(v) for v in X[i]])] = i
+            except Exception as exc:
+                if not executor_failure(exc):
+                    raise
+                for j in pending[k:]:
+                    failed(j, exc)
+                again.extend(pending[k:])
+                broken = exc
+                break
         for f in as_completed(futures):
             i = futures[f]
             try:
@@ -119,15 +145,8 @@ def _completed(pool: _Executors, evaluator, X: np.ndarray, todo: dict[int, str])
                 if not executor_failure(exc):
                     yield i, None, exc  # the evaluation's own error: a failed design
                     continue
-                attempts[i] += 1
-                if attempts[i] >= MAX_ATTEMPTS:
-                    raise ExecutorFailedError(
-                        f"the executor failed {attempts[i]} times on one design "
-                        f"({type(exc).__name__}: {exc})"
-                    ) from exc
+                failed(i, exc)
                 again.append(i)
-                from concurrent.futures import BrokenExecutor
-
                 if isinstance(exc, BrokenExecutor):
                     broken = exc
                 continue
@@ -296,13 +315,15 @@ def run_optimization(
     seed = a.seed if seed is None else seed
     out = Path(out_dir)
     db_path = out / "evaluations.sqlite"
-    if db_path.exists() and not resume:
+    if db_path.exists() and not resume:  # checked again under the lock
         raise FileExistsError(f"{db_path} exists: pass --resume to continue it, or another --out")
-    existed = db_path.exists()  # a --resume with nothing to resume starts the run
-    store = Store(db_path, lock=True)
+    store = Store(db_path, lock=True)  # a --resume with nothing to resume starts the run
     try:
+        if store.existed and not resume:
+            raise FileExistsError(f"{db_path} exists: pass --resume to continue it, or "
+                                  "another --out")  # fmt: skip
         return _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed,
-                    existed, on_progress, on_generation)  # fmt: skip
+                    store.existed, on_progress, on_generation)  # fmt: skip
     finally:
         store.close()
 

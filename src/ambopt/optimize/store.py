@@ -86,20 +86,23 @@ class Store:
     def __init__(self, path: str | Path, lock: bool = False) -> None:
         self.path = Path(path)
         self._lock = None
-        existed = self.path.exists()
-        if existed and self.path.stat().st_size == 0:
-            raise StoreError(f"{self.path}: empty file (0 bytes), not a run's store; it was "
-                             "left as it is: move it away or give another --out")  # fmt: skip
-        if lock:
+        if lock:  # first: what follows must not race another run on the same folder
             self._lock = _acquire(self.path.with_name(self.path.name + ".lock"))
         try:
-            if existed:
+            #: the file was there before (a run to resume, or one to refuse)
+            self.existed = self.path.exists()
+            if self.existed and self.path.stat().st_size == 0:
+                raise StoreError(
+                    f"{self.path}: empty file (0 bytes), not a run's store; it was left as "
+                    "it is: move it away or give another --out"
+                )
+            if self.existed:
                 _check(self.path)
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self.db = sqlite3.connect(str(self.path))
-            self.db.execute("PRAGMA journal_mode=WAL")
-            self.db.execute("PRAGMA synchronous=NORMAL")
-            if not existed:
+            self.db.execute("PRAGMA synchronous=NORMAL")  # of this connection only
+            if not self.existed:  # WAL is a property of the file: set on our own files only
+                self.db.execute("PRAGMA journal_mode=WAL")
                 self.db.executescript(_SCHEMA)
                 self.db.commit()
         except BaseException:
@@ -123,9 +126,13 @@ class Store:
         self.db.commit()
 
     def meta(self, key: str, default: Any = None) -> Any:
-        """A stored meta value."""
-        row = self.db.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
-        return json.loads(row[0]) if row else default
+        """A stored meta value (StoreError when the table or the value is not ambopt's)."""
+        try:
+            row = self.db.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+            return json.loads(row[0]) if row else default
+        except (sqlite3.DatabaseError, json.JSONDecodeError, TypeError) as exc:
+            raise StoreError(f"{self.path}: its meta table is not an ambopt run's ({exc}); "
+                             "it was left as it is") from None  # fmt: skip
 
     # ------------------------------------------------------------------ evaluations
     def put(self, key: str, generation: int, ev: Evaluation) -> None:
@@ -204,7 +211,8 @@ def _num(v: Any) -> Any:
 def _check(path: Path) -> None:
     """Refuse (StoreError) a file that is not an intact ambopt store, reading only."""
     try:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        # a URI made by pathlib: '#', '?' or '%' in a folder name are escaped
+        con = sqlite3.connect(Path(path).resolve().as_uri() + "?mode=ro", uri=True)
         try:
             ok = con.execute("PRAGMA quick_check").fetchone()[0]
             rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
