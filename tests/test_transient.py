@@ -398,3 +398,29 @@ def test_static_equilibrium_converges_where_the_plain_iteration_crawls():
     res = A @ xe + plant.B @ u
     scale = np.abs(A).max(axis=1) * np.abs(xe).max() + np.abs(plant.B).max(axis=1)
     assert np.all(np.abs(res) <= 1e-8 * scale)
+
+
+def test_the_compiled_bh_curves_equal_the_actuator_models():
+    """The B-H laws exist twice, as curve objects (the actuator models) and as table rows
+    the kernels read (``h_of_b``): for every compiled curve kind, H and dH/dB agree at
+    flux densities across the knee and deep into saturation to 1e-12 relative (the same
+    formulas, evaluated in another order)."""
+    from ambopt.actuators.bh import FroehlichBH, LinearBH, PiecewiseLinearBH
+    from ambopt.analysis import _kernels as K
+    from ambopt.analysis.transient_plant import _curve_row
+
+    curves = [
+        LinearBH(0.002),
+        PiecewiseLinearBH(),
+        PiecewiseLinearBH(0.016, 5.1064e-5, 2.0, 2.3, 4e-7 * np.pi),
+        FroehlichBH(2.1, 80.0),
+    ]
+    bs = np.concatenate([np.linspace(0.0, 2.5, 251), [1.999999, 2.000001, 2.3, 2.8, 3.5]])
+    for curve in curves:
+        cpar = np.array([_curve_row(curve)])
+        for b in bs:
+            if b >= getattr(curve, "b_max", np.inf):
+                continue
+            h, dh = K.h_of_b(cpar, 0, float(b))
+            assert h == pytest.approx(float(curve.h_of_b(b)), rel=1e-12, abs=1e-9), (curve, b)
+            assert dh == pytest.approx(float(curve.dh_db(b)), rel=1e-12), (curve, b)
