@@ -10,12 +10,13 @@ from __future__ import annotations
 import math
 
 from .config.schema import SystemConfig
+from .config.units import STANDARD_GRAVITY
 from .rotor.assembly import build_rotor
 from .standards import BALANCE_GRADE_RANGE_MM_PER_S, balance_quality_grade
 
 __all__ = ["unbalance_speed_rpm", "warnings_of"]
 
-G = 9.80665  # m/s²
+G = STANDARD_GRAVITY  # m/s²
 
 
 def unbalance_speed_rpm(cfg: SystemConfig) -> float:

@@ -34,6 +34,7 @@ import numpy as np
 
 from .. import losses as L
 from ..config.schema import CoreLossConfig, LossesConfig, ThermalConfig
+from ..config.units import STANDARD_GRAVITY
 from ..thermal import Boundary, SectorGeometry, gap_h, mesh_sector, solve_sector
 from ..thermal.fem import ThermalSolution
 from ..thermal.fem import summary as thermal_summary
@@ -128,7 +129,7 @@ def _static_deflection(system) -> np.ndarray:
 
     cfg = system.config
     n = system.n_dof
-    g = cfg.transient.gravity_m_per_s2 if cfg.transient is not None else 9.80665
+    g = cfg.transient.gravity_m_per_s2 if cfg.transient is not None else STANDARD_GRAVITY
     ez = np.zeros(n)
     ez[2::6] = 1.0
     f = -g * (system.M @ ez)

@@ -45,6 +45,7 @@ from numpy.typing import NDArray
 from ..actuators.bh import FroehlichBH, LinearBH, PiecewiseLinearBH
 from ..catcher import CatcherBearing
 from ..config.schema import ControlLoop, SupportConfig
+from ..config.units import STANDARD_GRAVITY
 from ..electronics.blocks import amplifier_loop_gains
 from ..system.closed_loop import ClosedLoop, build_closed_loop
 from ..system.model import System, build_system
@@ -410,7 +411,7 @@ def build_plant(
         base = 6 * (u.node - 1)
         cols.append(Bf[:, [base + 1, base + 2]])
     cols.append(cl.Br)
-    g = tr.gravity_m_per_s2 if tr is not None else 9.80665
+    g = tr.gravity_m_per_s2 if tr is not None else STANDARD_GRAVITY
     ez = np.zeros(n)
     ez[2::6] = 1.0
     fs = np.zeros(n)

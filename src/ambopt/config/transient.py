@@ -12,6 +12,7 @@ from pydantic import (
 
 from .units import (
     _NUMBER,
+    STANDARD_GRAVITY,
     FiniteFloat,
     NonNegFloat,
     PositiveFloat,
@@ -75,7 +76,7 @@ class TransientConfig(_Strict):
     model: Literal["nonlinear", "linear"] = "nonlinear"
     method: Literal["fast", "reference"] = "fast"
     compare_linear: StrictBool = False
-    gravity_m_per_s2: NonNegFloat = 9.80665
+    gravity_m_per_s2: NonNegFloat = STANDARD_GRAVITY
     time_step_s: Annotated[float, _NUMBER, Field(gt=0, le=1e-3, allow_inf_nan=False)] = 1.0e-5
     max_mode_frequency_hz: PositiveFloat = 1.0e4
     record_interval_s: Annotated[float, _NUMBER, Field(gt=0, le=0.1, allow_inf_nan=False)] = 5.0e-5

@@ -74,6 +74,8 @@ UNIT_CEILINGS: tuple[tuple[str, float, str], ...] = (
     ("_m", 100.0, "m (lengths: two orders above the longest AMB rotor)"),
     ("_s", 1e6, "s (times)"),
 )
+#: standard gravity, m/s² (ISO 80000-3), the default of ``transient.gravity_m_per_s2``
+STANDARD_GRAVITY = 9.80665
 _COEFFICIENT_CEILING = 1e100
 _DIMENSIONLESS_CEILING = 1e12
 _ABSOLUTE_ZERO_C = -273.15

@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..config.units import STANDARD_GRAVITY
+
 __all__ = [
     "AirProperties",
     "air_properties",
@@ -24,7 +26,7 @@ __all__ = [
 P_ATM = 101325.0  # Pa
 R_AIR = 287.05  # J/kg/K
 CP_AIR = 1006.0  # J/kg/K
-G = 9.80665  # m/s²
+G = STANDARD_GRAVITY  # m/s²
 
 
 def kelvin(t_c: float) -> float:
