@@ -857,3 +857,19 @@ def test_the_declared_results_keys_are_what_the_stages_produce():
     assert set(declared) - set(produced) <= CONDITIONAL
     for t, got in names.items():
         assert got <= set(ACTUATOR_CONSTRAINTS[t]), (t, got)
+
+
+def test_pareto_csv_columns_are_unique(tmp_path):
+    """Ch. 9's static load is a variable and an objective: its objective column is told
+    apart instead of repeating the name."""
+    import csv
+    from types import SimpleNamespace
+
+    from ambopt.report.optimization import write_pareto_csv
+
+    prob, _base = load_problem(ambopt.example_path("hemb_opt_3600"))
+    ev = Evaluation([1.0] * prob.n_var, [1.0, 2.0, 3.0], {}, {}, 0.0, "x", "ok")
+    p = write_pareto_csv(SimpleNamespace(problem=prob, front=[0], evaluations=[ev]),
+                         tmp_path / "pareto.csv")  # fmt: skip
+    header = next(csv.reader(p.open()))
+    assert len(header) == len(set(header)) and "static_load (objective)" in header

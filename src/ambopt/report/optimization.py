@@ -67,13 +67,20 @@ def _clean(v: Any) -> Any:
 
 
 def write_pareto_csv(result, path: str | Path) -> Path:
-    """One row per Pareto design: variables, objectives, constraint values."""
+    """One row per Pareto design: variables, objectives, constraint values.  A name that
+    an earlier column has (an objective that is a variable, as ch. 9's static load) is
+    told apart by its group: ``static_load (objective)``."""
     prob = result.problem
     cons = [c.name for c in prob.constraints]
+    header: list[str] = []
+    for group, names in (("variable", [v.name for v in prob.variables]),
+                         ("objective", [o.name for o in prob.objectives]),
+                         ("constraint", cons)):  # fmt: skip
+        header += [f"{n} ({group})" if n in header else n for n in names]
     p = Path(path)
     with p.open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
-        w.writerow([v.name for v in prob.variables] + [o.name for o in prob.objectives] + cons)
+        w.writerow(header)
         for i in result.front:
             ev = result.evaluations[i]
             w.writerow(list(ev.x) + list(ev.objectives) + [ev.constraints.get(c) for c in cons])
