@@ -34,7 +34,7 @@ class ConfigError(ValueError):
         return "\n".join(lines)
 
 
-_UNION_TAGS = {"linear", "heteropolar", "homopolar", "lead_lag", "notch", "low_pass", "rational"}
+_UNION_TAGS = {"lead_lag", "notch", "low_pass", "rational"}  # the filters' tags
 _CONTROL_TAGS = {"loop", "ideal_pd"}
 
 
@@ -42,7 +42,7 @@ def _format_validation_error(err: ValidationError) -> list[str]:
     out = []
     for e in err.errors(include_url=False):
         parts = [str(p) for p in e["loc"]]
-        # tagged unions put the tag into the path ("bearings.0.homopolar.turns",
+        # tagged unions put the tag into the path ("filters.0.notch.gain",
         # "bearings.0.control.loop.proportional"): drop it, so the path is the file's
         parts = [
             p

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Annotated
 
 from pydantic import (
@@ -81,6 +82,7 @@ _DIMENSIONLESS_CEILING = 1e12
 _ABSOLUTE_ZERO_C = -273.15
 
 
+@cache  # every field of every parse asks: one suffix scan per name
 def _ceiling(name: str) -> tuple[float, str]:
     """The ceiling of a field by its name's unit suffix (see ``UNIT_CEILINGS``)."""
     if name in ("num", "den"):
