@@ -58,10 +58,11 @@ def test_sparse_solver_matches_dense():
     sys_ = ambopt.build_system(ambopt.load_config(ambopt.example_path("heavy_rotor_hemb")))
     om = 3600 * np.pi / 30
     dense = complex_modes(sys_.M, sys_.C, sys_.G, sys_.K, om)
-    sparse = complex_modes(sys_.M, sys_.C, sys_.G, sys_.K, om, n_modes=10, dense_limit=0)
+    sparse = complex_modes(sys_.M, sys_.C, sys_.G, sys_.K, om, n_modes=10, solver="sparse")
+    assert dense.complete and not sparse.complete
     d = dense.eigenvalues[np.abs(dense.eigenvalues) > 1e-3][:10]
     s = sparse.eigenvalues[np.abs(sparse.eigenvalues) > 1e-3][:10]
-    np.testing.assert_allclose(s, d, rtol=1e-6)  # ARPACK residual ~1e-9, 1e-7 seen on λ
+    np.testing.assert_allclose(s, d, rtol=1e-8)  # 1e-11 measured (test_eigen_paths.py)
 
 
 def test_stability_verdicts():

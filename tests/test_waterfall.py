@@ -8,6 +8,7 @@ import pytest
 
 import ambopt
 from ambopt.analysis import transient as T
+from ambopt.analysis.frequency_response import HarmonicSolver
 from ambopt.analysis.harmonic import _respond
 from ambopt.analysis.transient import build_plant, reduce_plant
 from ambopt.analysis.waterfall import waterfall
@@ -72,6 +73,7 @@ def test_slow_run_up_ridge_follows_the_harmonic_unbalance_response():
     for row, rpm in zip(wf.amplitude_m[3:], wf.speed_rpm[3:], strict=True):  # start transient
         f1 = rpm / 60
         assert abs(wf.frequency_hz[np.argmax(row)] - f1) <= df
-        harmonic = abs(_respond(cl, sysm, rpm, np.array([6 * (node - 1) + 1]))[0])
+        h = HarmonicSolver(sysm, cl)
+        harmonic = abs(_respond(h, sysm, rpm, np.array([6 * (node - 1) + 1]))[0])
         errs.append(_band_amplitude(wf.frequency_hz, row, f1, 4 * df) / harmonic - 1)
     assert np.max(np.abs(errs)) < 0.03, errs

@@ -163,7 +163,9 @@ def campbell(
     -------
     CampbellResult
         Damped frequencies (Hz), damping ratios (-) and whirl per speed and branch, with
-        the stability verdict per speed.
+        the stability verdict per speed.  The eigen path is chosen by the cost of the
+        modes tracked alone (``full_spectrum=False`` of `modal_analysis`): when it is
+        the sparse one, the verdicts cover the lowest modes only.
     """
     cfg = system.config
     if speeds_rpm is None:
@@ -180,6 +182,7 @@ def campbell(
             n_modes=n_track,
             max_frequency_hz=None,
             closed_loop=cl if cl is not None else False,
+            full_spectrum=False,
         )
         for rpm in speeds
     ]

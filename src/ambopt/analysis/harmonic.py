@@ -3,7 +3,8 @@ over a speed range (eq. 71), critical speeds, half-power amplification factors.
 
 Convention: x(t) = Re(X e^{iΩt}).  An unbalance m·e at phase φ rotating with the
 shaft (+x spin) gives F_y = meΩ² e^{iφ}, F_z = −i meΩ² e^{iφ} (forward rotating).
-The response is solved directly, X = (iΩ I − A(Ω))⁻¹ B F, not by integrating.
+The response is solved directly, X = (iΩ I − A(Ω))⁻¹ B F, not by integrating, in the
+second-order form of `frequency_response` (the loop as a bearing impedance).
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
 from ..standards import api617_required_separation_margin, separation_margin
-from ..system.closed_loop import ClosedLoop, build_closed_loop
+from ..system.closed_loop import ClosedLoop, build_closed_loop, has_loops
 from ..system.model import System
+from .frequency_response import HarmonicSolver
 
 __all__ = ["CriticalSpeed", "UnbalanceResponse", "orbit_semi_major", "unbalance_response"]
 
@@ -108,12 +110,9 @@ def _forces(system: System, omega: float) -> NDArray:
     return f
 
 
-def _respond(cl: ClosedLoop, system: System, rpm: float, dofs: NDArray) -> NDArray:
+def _respond(solver: HarmonicSolver, system: System, rpm: float, dofs: NDArray) -> NDArray:
     om = rpm * np.pi / 30
-    A = cl.A(om)
-    rhs = cl.Bf @ _forces(system, om)
-    x = np.linalg.solve(1j * om * np.eye(cl.n_states) - A, rhs)
-    return x[dofs]
+    return solver.solve(om, om, force=_forces(system, om))[dofs]
 
 
 def unbalance_response(
@@ -133,7 +132,8 @@ def unbalance_response(
     nodes : list of int, optional
         1-based nodes to report (default: bearings, sensors and unbalance nodes).
     closed_loop : ClosedLoop, optional
-        The system's closed loop, to reuse (default: built from ``system``).
+        The system's closed loop, to reuse (default: built from ``system`` when it has
+        AMB ``loop`` controls; the mechanical model otherwise).
 
     Returns
     -------
@@ -157,9 +157,12 @@ def unbalance_response(
         ns = {b.node for b in cfg.bearings} | {s.node for s in cfg.sensors}
         ns |= {u.node for u in cfg.unbalances}
         nodes = sorted(ns)
-    cl = closed_loop or build_closed_loop(system)
+    cl = closed_loop
+    if cl is None and has_loops(system):
+        cl = build_closed_loop(system)
+    solver = HarmonicSolver(system, cl)
     dofs = np.array([6 * (k - 1) + d for k in nodes for d in (1, 2)])
-    out = np.array([_respond(cl, system, r, dofs) for r in speeds]).T
+    out = np.array([_respond(solver, system, r, dofs) for r in speeds]).T
     y, z = out[0::2], out[1::2]
     amp = orbit_semi_major(y, z)
     crit = []
@@ -168,7 +171,7 @@ def unbalance_response(
         dj = dofs[2 * j : 2 * j + 2]
 
         def a_of(r: float, dj=dj) -> float:
-            v = _respond(cl, system, r, dj)
+            v = _respond(solver, system, r, dj)
             return float(orbit_semi_major(v[:1], v[1:])[0])
 
         for i in range(1, speeds.size - 1):

@@ -12,7 +12,7 @@ from +y to +z, the sense of the spin (+x), i.e. forward whirl.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import scipy.linalg as sla
@@ -28,12 +28,68 @@ __all__ = [
     "Modes",
     "classify_kind",
     "complex_modes",
+    "eigen_path",
     "modal_analysis",
     "rpm_to_rad_s",
     "whirl_of",
 ]
 
 ZERO_SPEED_PROBE = 1e-3  # rad/s: spin used to resolve whirl of degenerate pairs at rest
+SHIFT_FRACTION = -1e-2  # shift-invert point of the sparse path, times γ (_velocity_scale)
+
+# |Im λ| / |λ| below which an eigenvalue is real (overdamped), not a mode.  Two nearly
+# equal real roots (the y and z channels of an isotropic loop) are a near-double root:
+# rounding moves them by about sqrt(ε) ≈ 1.5e-8 relative and may make them a complex
+# pair, as the velocity-scaled and unscaled solves of homb_opt_base do (Im/|λ| = 3e-9).
+# 1e-7 holds them real; a genuine mode that small in Im has ζ > 1 − 5e-15.
+REAL_TOL = 1e-7
+
+Solver = Literal["auto", "dense", "sparse"]
+
+# The eigen path's cost model, measured by benchmarks/modal.py with one BLAS thread on a
+# 2-core x86-64 machine (Friswell 5.9.1 rotor, 84 to 1164 states): LAPACK's dense
+# eigensolver takes about 1 ms + 1.0e-9 N³ s for N states; ARPACK in shift-invert mode
+# (one sparse LU, then Arnoldi with 3k + 1 vectors) about 3 ms + 0.35 ms per eigenvalue
+# + 10 µs per state.  The cheaper prediction wins.
+DENSE_COST_S = (1e-3, 1.0e-9)
+SPARSE_COST_S = (3e-3, 3.5e-4, 1e-5)
+# A stability verdict needs every eigenvalue (a closed loop's electronics can drive a high
+# bending mode unstable through their phase lag; cross-coupled bearing coefficients can
+# destabilize any mode they touch): under "auto" a modal analysis is solved densely while
+# that is predicted to take at most this long, s (about 460 states).
+FULL_SPECTRUM_BUDGET_S = 0.1
+
+
+def eigen_path(n_states: int, k: int, solver: Solver = "auto", full_spectrum: bool = False) -> str:
+    """Dense or sparse eigen-solution, by the modes asked for and the size.
+
+    Parameters
+    ----------
+    n_states : int
+        Size N of the first-order eigenproblem (2 n_dof, plus electronics states).
+    k : int
+        Number of eigenvalues (both of each conjugate pair) the sparse path would compute.
+    solver : {"auto", "dense", "sparse"}, default "auto"
+        "dense" or "sparse" force the path; "auto" predicts both costs (``DENSE_COST_S``,
+        ``SPARSE_COST_S``) and takes the cheaper.
+    full_spectrum : bool, default False
+        The caller needs every eigenvalue (a stability verdict): under "auto", dense
+        while its predicted time is within ``FULL_SPECTRUM_BUDGET_S``.
+
+    Returns
+    -------
+    str
+        "dense" or "sparse".
+    """
+    if solver != "auto":
+        return solver
+    if k >= n_states - 2:
+        return "dense"
+    dense = DENSE_COST_S[0] + DENSE_COST_S[1] * float(n_states) ** 3
+    if full_spectrum and dense <= FULL_SPECTRUM_BUDGET_S:
+        return "dense"
+    a, b, c = SPARSE_COST_S
+    return "sparse" if a + b * k + c * n_states < dense else "dense"
 
 
 def rpm_to_rad_s(rpm: float) -> float:
@@ -65,31 +121,108 @@ class Modes:
 
 def _dense_eig(M, D, K) -> tuple[NDArray, NDArray]:
     n = M.shape[0]
+    g = _velocity_scale(M, K)
     Md, Dd, Kd = (np.asarray(a.toarray() if sp.issparse(a) else a, dtype=float) for a in (M, D, K))
-    # Standard form with M⁻¹ when M is well conditioned; generalized otherwise.
+    # Standard form of x = [q, q̇/γ] with M⁻¹ when M is well conditioned; generalized
+    # otherwise.  The velocity scaling makes the lowest eigenvalues of the shipped rotors
+    # 100× more accurate (6e-11 against 9e-9 of Newton-refined ones, tests).
     try:
         cho = sla.cho_factor(Md)
         MiK = sla.cho_solve(cho, Kd)
         MiD = sla.cho_solve(cho, Dd)
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-MiK, -MiD]])
+        A = np.block([[np.zeros((n, n)), g * np.eye(n)], [-MiK / g, -MiD]])
         lam, vec = sla.eig(A)
     except np.linalg.LinAlgError:
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Kd, -Dd]])
+        A = np.block([[np.zeros((n, n)), g * np.eye(n)], [-Kd / g, -Dd]])
         B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), Md]])
         lam, vec = sla.eig(A, B)
     return lam, vec[:n]
 
 
-def _sparse_eig(M, D, K, k: int, sigma: float) -> tuple[NDArray, NDArray]:
+def _velocity_scale(M: Any, K: Any) -> float:
+    """γ = sqrt(‖K‖₁ / ‖M‖₁), rad/s: the state q̇/γ has the size of q.
+
+    In the pencil of x = [q, q̇] the velocity half of the high modes' vectors is |λ|
+    times the displacement half; unscaled, ARPACK's eigenvalues of the Friswell rotor
+    at 96 elements are off by 2e-4 (relative), with x = [q, q̇/γ] by 4e-10.
+    """
+    k = spla.norm(sp.csr_matrix(K), 1)
+    m = spla.norm(sp.csr_matrix(M), 1)
+    return float(np.sqrt(k / m)) if k > 0 and m > 0 else 1.0
+
+
+def _pencil(M, D, K) -> tuple[sp.csc_matrix, sp.csc_matrix, float]:
+    """A x = λ B x of M q̈ + D q̇ + K q = 0, x = [q, q̇/γ], both sparse, and γ."""
     n = M.shape[0]
+    g = _velocity_scale(M, K)
     Z = sp.csr_matrix((n, n))
     I = sp.identity(n, format="csr")
-    A = sp.bmat([[Z, I], [-K, -D]], format="csc")
+    A = sp.bmat([[Z, g * I], [-K / g, -D]], format="csc")
     B = sp.bmat([[I, Z], [Z, M]], format="csc")
+    return A, B, g
+
+
+def _shift_invert(A, B, k: int, sigma: float) -> tuple[NDArray, NDArray]:
+    """The k eigenvalues of A x = λ B x nearest ``sigma`` and their vectors (ARPACK).
+
+    ARPACK's regular mode on T = (A − σB)⁻¹B, whose eigenvalues θ = 1/(λ − σ) are
+    largest for the λ nearest σ: one sparse LU, then one solve per Arnoldi step (half
+    the Python calls of scipy's generalized shift-invert mode, which also multiplies
+    by B separately; 1.5-2× faster here).
+    """
+    N = A.shape[0]
+    lu = spla.splu(sp.csc_matrix(A - sigma * B))
+    Bc = sp.csr_matrix(B)
+    T = spla.LinearOperator((N, N), matvec=lambda x: lu.solve(Bc @ x), dtype=float)
     # ARPACK starts from a random vector unless given one: fix it for repeatability.
-    v0 = np.random.default_rng(0).standard_normal(2 * n)
-    lam, vec = spla.eigs(A, k=k, M=B, sigma=sigma, which="LM", v0=v0, tol=1e-12)
-    return lam, vec[:n]
+    # With its default 2k + 1 Arnoldi vectors it stalls (up to 20× slower) when the k-th
+    # eigenvalue splits a cluster equidistant from σ (a conjugate pair, or the y/z pairs
+    # of an isotropic rotor at rest); 3k + 1 vectors never stalled in benchmarks/modal.py.
+    v0 = np.random.default_rng(0).standard_normal(N)
+    ncv = min(3 * k + 1, N - 1)
+    theta, vec = spla.eigs(T, k=k, which="LM", v0=v0, tol=1e-12, ncv=ncv)
+    return sigma + 1.0 / theta, vec
+
+
+def _upper_half(lam: NDArray) -> NDArray:
+    """Mask of the eigenvalues listed: Im λ > 0, and every real one (|Im λ| within
+    ``REAL_TOL``, both members of a near-real pair counted as the real roots they are)."""
+    return lam.imag >= -REAL_TOL * np.maximum(np.abs(lam), 1.0)
+
+
+def _oscillatory(lam: NDArray, min_abs: float) -> NDArray:
+    """Mask of eigenvalues counted as modes: Im λ > 0 (not real) and |λ| above ``min_abs``."""
+    return (lam.imag > REAL_TOL * np.maximum(np.abs(lam), 1.0)) & (np.abs(lam) >= min_abs)
+
+
+def _nearest_complete(
+    A, B, n: int, n_modes: int, min_abs: float, scale: float, exclude: NDArray | None = None
+) -> tuple[NDArray, NDArray]:
+    """Shift-invert with as many eigenvalues as it takes to list ``n_modes`` modes.
+
+    ARPACK returns the k eigenvalues nearest σ, so every eigenvalue with
+    |λ − σ| < r_k (the k-th distance) is among them, and every one with |λ| < r_k − |σ|.
+    k starts at 2 n_modes + 12 (the conjugates, up to four rigid-body zeros and a
+    margin) and grows by half until ``n_modes`` modes lie inside that radius; the eigenvalues
+    beyond it are dropped, so the list is exactly the lowest modes by |λ|.  Eigenvalues
+    within 1e-3 (relative) of one in ``exclude`` (the electronics' own) are not counted.
+    The shift is σ = −1e-2 γ (``scale`` = γ of `_velocity_scale`): off the rigid-body
+    zeros, whose 1/|σ| would otherwise swamp the wanted modes' Ritz values, and close
+    enough to the origin to pick the lowest modes first.
+    """
+    N, sigma = A.shape[0], SHIFT_FRACTION * scale
+    k = min(2 * n_modes + 12, N - 2)
+    while True:
+        lam, vec = _shift_invert(A, B, k, sigma)
+        radius = float(np.max(np.abs(lam - sigma))) - abs(sigma)
+        inside = np.abs(lam) < radius
+        counted = _oscillatory(lam, min_abs) & inside
+        if exclude is not None and exclude.size:
+            near = np.abs(lam[:, None] - exclude[None, :]) <= 1e-3 * np.abs(lam)[:, None]
+            counted &= ~near.any(axis=1)
+        if np.count_nonzero(counted) >= n_modes or k >= N - 2:
+            return lam[inside], vec[:n, inside]
+        k = min(3 * k // 2, N - 2)
 
 
 def complex_modes(
@@ -99,7 +232,9 @@ def complex_modes(
     K: Any,
     speed_rad_s: float,
     n_modes: int | None = None,
-    dense_limit: int = 600,
+    solver: Solver = "auto",
+    min_abs: float = 0.0,
+    full_spectrum: bool = False,
 ) -> Modes:
     """Eigenvalues and displacement shapes, sorted by natural frequency |λ|.
 
@@ -110,13 +245,18 @@ def complex_modes(
     speed_rad_s : float
         Spin speed Ω, rad/s.
     n_modes : int, optional
-        With the sparse solver (more than ``dense_limit`` DOFs): how many of the
-        lowest modes to compute (shift-invert ARPACK about −1 rad/s).  The dense
-        solver (LAPACK, up to ``dense_limit`` DOFs) returns all of them; above
-        ~600 DOFs it is over 20× slower than the sparse one (benchmarks/modal.py).
-        None: the dense solver whatever the size.
-    dense_limit : int, default 600
-        Largest number of DOFs solved densely.
+        How many of the lowest modes (Im λ > 0, |λ| ≥ ``min_abs``) are asked for; the
+        path (`eigen_path`) is chosen by this count and the size.  The sparse path
+        (shift-invert ARPACK about −1 rad/s) returns every eigenvalue up to a radius
+        that holds at least ``n_modes`` modes; the dense one (LAPACK) all of them.
+        None: every mode, densely.
+    solver : {"auto", "dense", "sparse"}, default "auto"
+        Path choice (see `eigen_path`).
+    min_abs : float, default 0.0
+        Eigenvalues below this modulus, rad/s, are rigid-body zeros, not modes, in the
+        count of the sparse path.
+    full_spectrum : bool, default False
+        The caller's verdict needs every eigenvalue (see `eigen_path`).
 
     Returns
     -------
@@ -127,15 +267,18 @@ def complex_modes(
     """
     D = C + speed_rad_s * G
     n = M.shape[0]
-    complete = n <= dense_limit or n_modes is None
+    path = "dense"
+    if n_modes is not None:
+        path = eigen_path(2 * n, 2 * n_modes + 12, solver, full_spectrum)
+    complete = path == "dense"
     if complete:
         lam, vec = _dense_eig(M, D, K)
     else:
-        k = min(2 * n_modes + 16, 2 * n - 2)
-        lam, vec = _sparse_eig(sp.csc_matrix(M), sp.csc_matrix(D), sp.csc_matrix(K), k, -1.0)
+        A, B, g = _pencil(sp.csc_matrix(M), sp.csc_matrix(D), sp.csc_matrix(K))
+        lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g)
     finite = np.isfinite(lam)
     lam, vec = lam[finite], vec[:, finite]
-    keep = lam.imag >= -1e-12 * np.maximum(np.abs(lam), 1.0)
+    keep = _upper_half(lam)
     lam_k, vec_k = lam[keep], vec[:, keep]
     order = np.argsort(np.abs(lam_k), kind="stable")
     return Modes(lam_k[order], vec_k[:, order], lam, complete)
@@ -339,6 +482,16 @@ def _frequency_scale(M: Any, K: Any) -> float:
     return float(np.sqrt(kd.max() / md.min()))
 
 
+def _rigid_tol(scale: float) -> float:
+    """Modulus below which an eigenvalue is a rigid-body zero, rad/s.
+
+    Rigid-body eigenvalues are double roots and come out at ~1e-10 of the model's
+    frequency scale (1e-3 rad/s for the HOMB rotor); 1e-8 of it separates them from any
+    elastic mode (0.1 rad/s there).
+    """
+    return max(1e-8 * scale, 1e-6)
+
+
 def _select(
     modes: Modes,
     mass_diag: NDArray,
@@ -348,14 +501,11 @@ def _select(
     scale: float,
 ) -> tuple[NDArray, NDArray, list[str], NDArray, int, float, int]:
     lam, shp = modes.eigenvalues, modes.shapes
-    # Rigid-body eigenvalues are double roots and come out at ~1e-10 of the model's
-    # frequency scale (1e-3 rad/s for the HOMB rotor); 1e-8 of it separates them from
-    # any elastic mode (0.1 rad/s there).
-    rigid_tol = max(1e-8 * scale, 1e-6)
+    rigid_tol = _rigid_tol(scale)
     kinds, lat = classify_kind(shp, mass_diag) if lam.size else ([], np.zeros(0))
     lateral = np.array([k == "lateral" for k in kinds], bool)
     rigid = np.abs(lam) < rigid_tol
-    real = np.abs(lam.imag) <= 1e-9 * np.maximum(np.abs(lam), 1.0)
+    real = np.abs(lam.imag) <= REAL_TOL * np.maximum(np.abs(lam), 1.0)
     # Stability is judged on the lateral modes: axial and torsional motion is
     # decoupled from the lateral one in this linear model and no radial bearing
     # acts on it, so its (undamped, or free rigid-body) eigenvalues say nothing
@@ -383,6 +533,8 @@ def modal_analysis(
     n_modes: int | None = None,
     max_frequency_hz: float | None = None,
     closed_loop: ClosedLoop | bool | None = True,
+    solver: Solver | None = None,
+    full_spectrum: bool = True,
 ) -> ModalResult:
     """Modes of a system at a spin speed (default: the config's operating speed).
 
@@ -407,6 +559,13 @@ def modal_analysis(
         True: the closed loop when the system has AMB ``loop`` controls (else the
         mechanical model); a ``ClosedLoop``: that one, reused; False or None: the
         mechanical model.
+    solver : {"auto", "dense", "sparse"}, optional
+        Eigen path (default: ``analysis.eigensolver``); see `eigen_path`.  The sparse
+        path solves only the lowest modes, and ``all_modes_solved`` is then false.
+    full_spectrum : bool, default True
+        Under "auto", solve every eigenvalue while the dense path is predicted to take
+        at most ``FULL_SPECTRUM_BUDGET_S``, so that the stability verdict covers them
+        all; False: only the cost of the modes asked for decides (Campbell).
 
     Returns
     -------
@@ -423,9 +582,11 @@ def modal_analysis(
         cl = closed_loop_of(system)
     elif isinstance(closed_loop, ClosedLoop):
         cl = closed_loop
+    path = cfg.analysis.eigensolver if solver is None else solver
     res = modes_at_speed(
-        system.M, system.C, system.G, system.K, rpm, n_modes, fmax, system.rotor.nodes, cl
-    )
+        system.M, system.C, system.G, system.K, rpm, n_modes, fmax, system.rotor.nodes, cl, path,
+        full_spectrum,
+    )  # fmt: skip
     return replace(res, af_scope=cfg.readings.amplification_factor)
 
 
@@ -436,20 +597,61 @@ def closed_loop_of(system: System) -> ClosedLoop | None:
     return build_closed_loop(system)
 
 
-def _closed_loop_modes(cl: ClosedLoop, speed_rad_s: float) -> tuple[Modes, NDArray]:
+def _closed_loop_pencil(cl: ClosedLoop, speed_rad_s: float) -> tuple[Any, Any, float]:
+    """The closed loop as a sparse pencil A X = λ B X, X = [q, q̇/γ, w], B = diag(I, M, I),
+    and γ (`_velocity_scale`)."""
+    sys_, cp = cl.system, cl.coupling
+    n, nw = cl.n_dof, cl.n_states - 2 * cl.n_dof
+    g = _velocity_scale(sys_.M, sys_.K)
+    I = sp.identity(n, format="csr")
+    Kc = sp.csr_matrix(sys_.K) - sp.csr_matrix(cp.P @ cp.F_q)
+    D = sp.csr_matrix(sys_.C + speed_rad_s * sys_.G)
+    A = sp.bmat(
+        [
+            [None, g * I, sp.csr_matrix((n, nw))],
+            [-Kc / g, -D, sp.csr_matrix(cp.P @ cp.F_w) / g],
+            [sp.csr_matrix(cp.A_wq), sp.csr_matrix((nw, n)), sp.csr_matrix(cp.A_ww)],
+        ],
+        format="csc",
+    )
+    B = sp.block_diag([I, sp.csr_matrix(sys_.M), sp.identity(nw)], format="csc")
+    return A, B, g
+
+
+def _closed_loop_modes(
+    cl: ClosedLoop,
+    speed_rad_s: float,
+    n_modes: int | None = None,
+    solver: Solver = "auto",
+    min_abs: float = 0.0,
+    full_spectrum: bool = True,
+) -> tuple[Modes, NDArray]:
     """Eigen-solution of the closed loop; also flags eigenvalues of the electronics."""
-    lam, vec = sla.eig(cl.A(speed_rad_s))
     n = cl.n_dof
-    keep = lam.imag >= -1e-12 * np.maximum(np.abs(lam), 1.0)
-    lam_k, vec_k = lam[keep], vec[:n, keep]
+    sub = slice(2 * n, cl.n_states)
+    A_full = cl.A(speed_rad_s)
+    own = np.linalg.eigvals(A_full[sub, sub]) if cl.n_states > 2 * n else np.zeros(0)
+    path = "dense"
+    if n_modes is not None:
+        path = eigen_path(cl.n_states, 2 * n_modes + 12, solver, full_spectrum)
+    if path == "dense":
+        # the similarity x = [q, q̇/γ, w] (see `_dense_eig`)
+        g = _velocity_scale(cl.system.M, cl.system.K)
+        scale = np.ones(cl.n_states)
+        scale[n : 2 * n] = g
+        lam, vec = sla.eig(A_full * scale[None, :] / scale[:, None])
+        vec = vec[:n]
+    else:
+        A, B, g = _closed_loop_pencil(cl, speed_rad_s)
+        lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g, exclude=own)
+    keep = _upper_half(lam)
+    lam_k, vec_k = lam[keep], vec[:, keep]
     order = np.argsort(np.abs(lam_k), kind="stable")
     lam_k, vec_k = lam_k[order], vec_k[:, order]
-    sub = slice(2 * n, cl.n_states)
-    own = np.linalg.eigvals(cl.A(speed_rad_s)[sub, sub]) if cl.n_states > 2 * n else np.zeros(0)
     elec = np.array(
         [bool(own.size) and np.min(np.abs(own - x)) <= 1e-3 * abs(x) for x in lam_k], dtype=bool
     )
-    return Modes(lam_k, vec_k, lam), elec
+    return Modes(lam_k, vec_k, lam, path == "dense"), elec
 
 
 def modes_at_speed(
@@ -462,24 +664,28 @@ def modes_at_speed(
     max_frequency_hz: float | None,
     nodes_m: NDArray,
     closed_loop: ClosedLoop | None = None,
+    solver: Solver = "auto",
+    full_spectrum: bool = True,
 ) -> ModalResult:
     """`modal_analysis` on explicit matrices (see there)."""
     omega = rpm_to_rad_s(speed_rpm)
     mass_diag = np.asarray(M.diagonal() if sp.issparse(M) else np.diag(M), dtype=float)
-    n_req = n_modes + 12
+    n_free = _free_axial_torsional(K)
+    scale = _frequency_scale(M, K)
+    rigid = _rigid_tol(scale)
 
     def solve(om: float) -> Modes:
         if closed_loop is None:
-            return complex_modes(M, C, G, K, om, n_req)
-        md, elec = _closed_loop_modes(closed_loop, om)
+            return complex_modes(M, C, G, K, om, n_modes, solver, rigid, full_spectrum)
+        md, elec = _closed_loop_modes(closed_loop, om, n_modes, solver, rigid, full_spectrum)
         # electronics eigenvalues are not rotor modes: drop them from the list
         keep = ~elec
         extra = float(np.max(md.eigenvalues.real[elec], initial=-np.inf))
-        return Modes(md.eigenvalues[keep], md.shapes[:, keep], md.all_eigenvalues, True, extra)
+        return Modes(
+            md.eigenvalues[keep], md.shapes[:, keep], md.all_eigenvalues, md.complete, extra
+        )
 
     modes = solve(omega)
-    n_free = _free_axial_torsional(K)
-    scale = _frequency_scale(M, K)
     lam, shp, kinds, lat, n_rigid, maxre, n_over = _select(
         modes, mass_diag, n_modes, max_frequency_hz, n_free, scale
     )

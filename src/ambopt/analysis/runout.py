@@ -2,7 +2,8 @@
 effective stiffness and damping of each bearing against frequency (eq. 99).
 
 Runout r(t) = Σ_k a_k cos(kΩt + φ_k) adds to what a sensor measures.  Each harmonic
-is solved at kΩ: X_k = (ikΩ I − A(Ω))⁻¹ B_r r_k; bearing force, coil current and
+is solved at kΩ: X_k = (ikΩ I − A(Ω))⁻¹ B_r r_k (in second-order form,
+`frequency_response`); bearing force, coil current and
 amplifier-input voltage follow from the closed loop's output maps, the coil voltage
 from V = (L ikΩ + R) I_k, and the time histories over one revolution from the sum.
 """
@@ -16,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..system.closed_loop import ClosedLoop
+from .frequency_response import HarmonicSolver
 
 __all__ = ["RunoutResponse", "effective_stiffness_damping", "runout_response"]
 
@@ -87,8 +89,7 @@ def runout_response(
     om = speed_rpm * np.pi / 30
     orders = sorted({h[0] for r in runouts for h in r.harmonics})
     m = len(labels)
-    A = cl.A(om)
-    eye = np.eye(cl.n_states)
+    h = HarmonicSolver(cl.system, cl)
     act = np.array([c.actuator_dof for c in cl.channels])
     Cf, _, Drf = cl.output("force")
     Ci, _, Dri = cl.output("i")
@@ -103,7 +104,7 @@ def runout_response(
             for order, a, ph in ro.harmonics:
                 if order == k:
                     r[labels.index(ro.channel)] += a * np.exp(1j * np.radians(ph))
-        x = np.linalg.solve(1j * k * om * eye - A, cl.Br @ r)
+        x = h.solve(k * om, om, runout=r)
         disp[o] = x[act]
         force[o] = Cf @ x + Drf @ r
         cur[o] = Ci @ x + Dri @ r

@@ -17,6 +17,7 @@ from scipy.optimize import minimize_scalar
 
 from ..standards import iso14839_3_zone
 from ..system.closed_loop import ClosedLoop
+from .frequency_response import HarmonicSolver
 
 __all__ = ["SensitivityResult", "sensitivity"]
 
@@ -86,9 +87,11 @@ class SensitivityResult:
         }
 
 
-def _value(cl: ClosedLoop, A: NDArray, a: int, w: float) -> complex:
+def _value(cl: ClosedLoop, h: HarmonicSolver, om: float, a: int, w: float) -> complex:
     C, De, _ = cl.output("c")
-    x = np.linalg.solve(1j * w * np.eye(cl.n_states) - A, cl.Be[:, a])
+    e = np.zeros(len(cl.channels))
+    e[a] = 1.0
+    x = h.solve(w, om, injection=e)
     return complex(C[a] @ x + De[a, a])
 
 
@@ -120,14 +123,14 @@ def sensitivity(
         Per channel: the complex G_s(iω) (-) on the grid, its peak |G_s| (-) refined
         between grid points and the peak's frequency (Hz).
     """
-    A = cl.A(speed_rpm * np.pi / 30)
+    om = speed_rpm * np.pi / 30
+    h = HarmonicSolver(cl.system, cl)
     f = np.geomspace(f_min_hz, f_max_hz, n)
     C, De, _ = cl.output("c")
-    eye = np.eye(cl.n_states)
     m = len(cl.channels)
     allv = np.empty((n, m), dtype=complex)
-    for k, fk in enumerate(f):  # one solve per frequency for all channels
-        X = np.linalg.solve(2j * np.pi * fk * eye - A, cl.Be)
+    for k, fk in enumerate(f):  # one factorization per frequency for all channels
+        X = h.solve(2 * np.pi * fk, om, injection=np.eye(m))
         allv[k] = np.einsum("ij,ji->i", C, X) + np.diag(De)
     out = []
     for a, ch in enumerate(cl.channels):
@@ -135,7 +138,7 @@ def sensitivity(
         k = int(np.argmax(np.abs(vals)))
         lo, hi = f[max(k - 1, 0)], f[min(k + 1, n - 1)]
         res = minimize_scalar(
-            lambda x, a=a: -abs(_value(cl, A, a, 2 * np.pi * np.exp(x))),
+            lambda x, a=a: -abs(_value(cl, h, om, a, 2 * np.pi * np.exp(x))),
             bounds=(np.log(lo), np.log(hi)),
             method="bounded",
             options={"xatol": 1e-7},

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import (
     Field,
@@ -28,6 +28,7 @@ class AnalysisConfig(_Strict):
 
     n_modes: Annotated[int, _NUMBER, Field(ge=1, le=200)] = 8
     max_frequency_hz: PositiveFloat | None = None
+    eigensolver: Literal["auto", "dense", "sparse"] = "auto"
     campbell: StrictBool = True
     n_mode_shape_plots: Annotated[int, _NUMBER, Field(ge=0, le=12)] = 4
     n_response_speeds: Annotated[int, _NUMBER, Field(ge=10, le=5000)] = 300

@@ -51,6 +51,11 @@ class UnbalanceTransientConfig(_Strict):
     # fast-path step of this run (default: transient.time_step_s); a run from the static
     # equilibrium stays near the operating point, where a coarser step keeps its accuracy
     time_step_s: Annotated[float, _NUMBER, Field(gt=0, le=1e-3, allow_inf_nan=False)] | None = None
+    # without a duration_s, the fast path stops once the orbit has settled: when the
+    # amplitude can move by less than steady_tolerance (relative) over the rest of the
+    # run (`transient.fast.run_fast_until_steady`); false runs the full settling time
+    stop_at_steady_state: StrictBool = True
+    steady_tolerance: Annotated[float, _NUMBER, Field(gt=0, le=0.01, allow_inf_nan=False)] = 1e-4
 
 
 class RunUpConfig(_Strict):

@@ -59,7 +59,7 @@ def _stability(run: Run) -> None:
         else:  # no loop: the bearings' linear coefficients, the full modal analysis
             from ..analysis.modal import modal_analysis
 
-            d = modal_analysis(system, closed_loop=False).to_dict()
+            d = modal_analysis(system, closed_loop=False, solver="dense").to_dict()
             out[phase] = {k: d[k] for k in ("max_real_part_per_s", "stable",
                                             "max_amplification_factor")}  # fmt: skip
             out[phase]["n_states"] = 2 * system.n_dof

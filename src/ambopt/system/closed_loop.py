@@ -31,7 +31,14 @@ from ..electronics.tf import StateSpace, TransferFunction, realize
 from .model import System
 from .support import support_realization
 
-__all__ = ["Channel", "ClosedLoop", "build_closed_loop", "channel_chain", "has_loops"]
+__all__ = [
+    "Channel",
+    "ClosedLoop",
+    "LoopCoupling",
+    "build_closed_loop",
+    "channel_chain",
+    "has_loops",
+]
 
 
 def has_loops(system: System | SystemConfig) -> bool:
@@ -199,6 +206,36 @@ def _chain(channels: list[Channel]) -> _Chain:
 
 
 @dataclass(frozen=True)
+class LoopCoupling:
+    """The closed loop in second-order form, with nothing premultiplied by M⁻¹.
+
+    With X = [q, q̇, w] (w = [x_e, x_g], the electronics and support states) the loop is
+
+        M q̈ + (C + ΩG) q̇ + K q = f + P (F_q q + F_w w + F_e e + F_r r)
+        ẇ = A_wq q + A_ww w + B_we e + B_wr r
+
+    P places each channel's force on its actuator DOF.  Neither the force rows nor the
+    w rows involve q̇, which is what lets the harmonic solve eliminate w per frequency
+    and leave an n × n dynamic stiffness (`analysis.frequency_response`).
+    """
+
+    P: NDArray  # (n, m) channel force → mechanical DOFs (actuator placement)
+    F_q: NDArray  # (m, n) force per DOF displacement beyond K, N/m
+    F_w: NDArray  # (m, n_w) force per electronics/support state
+    F_e: NDArray  # (m, m) force per injection, N/V
+    F_r: NDArray  # (m, m) force per sensor runout, N/m
+    A_wq: NDArray  # (n_w, n)
+    A_ww: NDArray  # (n_w, n_w)
+    B_we: NDArray  # (n_w, m)
+    B_wr: NDArray  # (n_w, m)
+
+    @property
+    def n_w(self) -> int:
+        """Number of electronics and support states."""
+        return int(self.A_ww.shape[0])
+
+
+@dataclass(frozen=True)
 class ClosedLoop:
     """The assembled closed loop of a system (see module docstring)."""
 
@@ -217,6 +254,7 @@ class ClosedLoop:
     amplifier_gains: NDArray = field(default_factory=lambda: np.zeros(0))
     support_B: NDArray = field(default_factory=lambda: np.zeros((0, 0)))  # stator force → ẋ_g
     support_C: NDArray = field(default_factory=lambda: np.zeros((0, 0)))  # x_g → stator disp.
+    coupling: LoopCoupling | None = field(default=None, repr=False)
 
     @property
     def n_states(self) -> int:
@@ -396,6 +434,20 @@ def build_closed_loop(
         Cu[:, iq] = Sq
         Cu[:, ig] = -Cg
         outputs["sensed"] = (Cu, np.zeros((m, m)), np.eye(m))
+    iw = slice(2 * n, N)
+    if np.any(Fx[:, iv]) or np.any(A0[iw, iv]):  # pragma: no cover - by construction
+        raise AssertionError("the loop's force and state rows must not involve q̇")
+    coupling = LoopCoupling(
+        P=Bq.T.copy(),
+        F_q=Fx[:, iq].copy(),
+        F_w=Fx[:, iw].copy(),
+        F_e=Fe,
+        F_r=Fr,
+        A_wq=A0[iw, iq].copy(),
+        A_ww=A0[iw, iw].copy(),
+        B_we=Be[iw].copy(),
+        B_wr=Br[iw].copy(),
+    )
     return ClosedLoop(
         system,
         tuple(channels),
@@ -412,4 +464,5 @@ def build_closed_loop(
         ch.amp_gain,
         Bg,
         Cg,
+        coupling,
     )

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from .dispatch import simulate
 from .equilibrium import rigid_offset_state, static_equilibrium
-from .fast import etd_matrices, run_fast
+from .fast import etd_matrices, run_fast, run_fast_until_steady
 from .inputs import py_inputs
 from .metrics import flux_at_max_current, levitation_metrics, steady_amplitude, unbalance_metrics
 from .plant import CircuitTable, TransientPlant, build_plant, circuit_table
@@ -47,6 +47,7 @@ from .studies import (
     plant_for,
     run_up,
     settle_time,
+    slowest_decay,
     unbalance_transient,
 )
 
@@ -71,10 +72,12 @@ __all__ = [
     "reduction_basis",
     "rigid_offset_state",
     "run_fast",
+    "run_fast_until_steady",
     "run_reference",
     "run_up",
     "settle_time",
     "simulate",
+    "slowest_decay",
     "static_equilibrium",
     "steady_amplitude",
     "unbalance_metrics",

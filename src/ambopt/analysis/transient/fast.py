@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 
@@ -13,7 +14,7 @@ from . import kernels as K
 from .plant import TransientPlant
 from .state import STATUS, Flags, Speed, TransientResult, make_result
 
-__all__ = ["etd_matrices", "run_fast"]
+__all__ = ["etd_matrices", "run_fast", "run_fast_until_steady"]
 
 
 def etd_matrices(A: NDArray, B: NDArray, h: float) -> tuple[NDArray, NDArray, NDArray]:
@@ -108,6 +109,21 @@ def run_fast(
     n_steps = max(1, round(t_end / dt))
     h = t_end / n_steps
     stride = max(1, round(record_dt / h))
+    Phi, G1, G2, kmodel, limit, nnm = _prepare(plant, speed, flags, h, t_end,
+                                               _noise(plant, n_steps, noise_rms, seed))  # fmt: skip
+    x0 = np.ascontiguousarray(x0, dtype=float)
+    out = K.etd2(Phi, G1, G2, x0, 0.0, h, n_steps, stride, kmodel, limit, plant.rec_rows, nnm,
+                 np.zeros(0))  # fmt: skip
+    status, k, t, d, i, v, f, b, c, xf, _ = out
+    res = make_result(plant, "fast", model, STATUS[int(status)], t[:k], d[:k], i[:k], v[:k], f[:k],
+                  b[:k], c[:k], speed, xf)  # fmt: skip
+    return replace(res, wall_time_s=time.perf_counter() - t0, n_steps=n_steps)
+
+
+def _prepare(plant: TransientPlant, speed: Speed, flags: Flags, h: float, t_end: float,
+             noise: NDArray) -> tuple:  # fmt: skip
+    """ETD2 matrices at step h, the kernel's model tuple, the current limit and the
+    circuit's node count, for a run of length t_end (a ramp's reference speed)."""
     if speed.ramped:
         om_ref = speed.omega0 + 0.5 * speed.alpha * min(t_end, speed.t_ramp)
         Bu = np.hstack([plant.B[:, :-1], plant.Bgyro, plant.B[:, -1:]])
@@ -145,16 +161,116 @@ def run_fast(
         unbalance=plant.unbalance,
         speed=K.SpeedLaw(speed.omega0, speed.alpha, speed.t_ramp),
         runout=K.Runout(*plant.runout),
-        noise=_noise(plant, n_steps, noise_rms, seed),
+        noise=noise,
         gyro_lo=plant.gyro_lo,
         gyro_n=gyro_n,
         omega_ref=om_ref,
         switches=flags.switches(),
     )
     limit = K.CurrentLimit(plant.current_limit, plant.amp_index, plant.amp_gain)
-    x0 = np.ascontiguousarray(x0, dtype=float)
-    out = K.etd2(Phi, G1, G2, x0, 0.0, h, n_steps, stride, kmodel, limit, plant.rec_rows, nnm)
-    status, k, t, d, i, v, f, b, c, xf = out
-    res = make_result(plant, "fast", model, STATUS[int(status)], t[:k], d[:k], i[:k], v[:k], f[:k],
-                  b[:k], c[:k], speed, xf)  # fmt: skip
-    return replace(res, wall_time_s=time.perf_counter() - t0, n_steps=n_steps)
+    return Phi, G1, G2, kmodel, limit, nnm
+
+
+def run_fast_until_steady(
+    plant: TransientPlant,
+    x0: NDArray,
+    t_max: float,
+    speed: Speed,
+    flags: Flags,
+    dt: float,
+    record_dt: float,
+    window_s: float,
+    judged_nodes: list[int],
+    decay_rate: float,
+    tolerance: float,
+    noise_rms: float = 0.0,
+    seed: int = 0,
+    model: str = "",
+) -> TransientResult:
+    """`run_fast` at a constant speed, stopped once the orbit has settled.
+
+    The run is integrated window by window (each ``window_s`` long, a whole number of
+    revolutions, so the unbalance and runout phases carry over; the sensor noise is the
+    same sequence as one long run's).  After each window the orbit amplitude a_k of
+    every judged node (the largest distance from the window's centre, as
+    `metrics.steady_amplitude`) is compared with the previous window's.  What is left
+    of the transient decays at least as fast as the slowest closed-loop mode, by
+    ρ = exp(−σ_min T_w) per window, so the amplitude can still move by at most
+    |a_k − a_{k−1}| ρ / (1 − ρ) (a geometric tail).  The run stops when that bound is
+    below ``tolerance`` × a_k for two windows in a row, or at ``t_max``.  Each window
+    continues the last one's ETD2 history (its previous inputs), so the windows make
+    the same trajectory as one long run.
+
+    Parameters
+    ----------
+    plant : TransientPlant
+        The plant (full or reduced).
+    x0 : ndarray
+        Initial state, shape (n_states,).
+    t_max : float
+        Longest duration, s (the run's length when it never settles).
+    speed : Speed
+        A constant spin speed.
+    flags : Flags
+        The nonlinear elements that act.
+    dt : float
+        Time step, s (rounded so that a whole number of recording strides fills a window).
+    record_dt : float
+        Recording interval, s.
+    window_s : float
+        Length of a window, s: a whole number of revolutions.
+    judged_nodes : list of int
+        1-based recorded nodes whose orbits decide (the bearings).
+    decay_rate : float
+        σ_min, the slowest closed-loop decay rate, 1/s (> 0).
+    tolerance : float
+        Bound on the relative change of the amplitude still to come, -.
+    noise_rms : float, default 0.0
+        RMS sensor noise, m.
+    seed : int, default 0
+        Seed of the noise.
+    model : str, default ""
+        The model's name, recorded in the result.
+
+    Returns
+    -------
+    TransientResult
+        The recorded histories up to the stop, the status, the wall time and the steps.
+    """
+    if speed.ramped:
+        raise ValueError("run_fast_until_steady needs a constant speed")
+    t0 = time.perf_counter()
+    stride = max(1, round(record_dt / dt))
+    n_w = stride * max(1, round(window_s / (dt * stride)))
+    h = window_s / n_w
+    n_windows = max(2, math.ceil(t_max / window_s - 1e-9))
+    noise = _noise(plant, n_windows * n_w, noise_rms, seed)
+    Phi, G1, G2, kmodel, limit, nnm = _prepare(plant, speed, flags, h, t_max, noise)
+    rho = math.exp(-max(decay_rate, 0.0) * window_s)
+    tail = rho / (1.0 - rho) if rho < 1.0 else math.inf
+    cols = [2 * plant.rec_nodes.index(k) for k in judged_nodes]
+    x = np.ascontiguousarray(x0, dtype=float)
+    u_last = np.zeros(0)  # the first window starts with an ETD1 step, as any run
+    parts: list[tuple] = []
+    prev, calm, status = None, 0, 0
+    for w in range(n_windows):
+        km = kmodel._replace(noise=noise[w * n_w : (w + 1) * n_w + 1]) if noise.size else kmodel
+        out = K.etd2(Phi, G1, G2, x, w * window_s, h, n_w, stride, km, limit, plant.rec_rows,
+                     nnm, u_last)  # fmt: skip
+        status, k, t, d, i, v, f, b, c, x, u_last = out
+        first = 0 if w == 0 else 1  # the window's first sample is the last one's end
+        parts.append(tuple(a[first:k] for a in (t, d, i, v, f, b, c)))
+        if int(status) != K.OK:
+            break
+        amp = 0.0
+        for j in cols:  # the window without its start sample (metrics._last_window)
+            yz = d[1:k, j : j + 2]
+            amp = max(amp, float(np.max(np.hypot(*(yz - yz.mean(axis=0)).T))))
+        if prev is not None:
+            calm = calm + 1 if abs(amp - prev) * tail <= tolerance * amp else 0
+            if calm >= 2:
+                break
+        prev = amp
+    t, d, i, v, f, b, c = (np.concatenate(p) for p in zip(*parts, strict=True))
+    res = make_result(plant, "fast", model, STATUS[int(status)], t, d, i, v, f, b, c, speed, x)
+    return replace(res, wall_time_s=time.perf_counter() - t0, n_steps=len(parts) * n_w)

@@ -460,16 +460,18 @@ def inputs(t, step, x, u, model, scratch, need_flux):
 
 
 @_jit
-def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_nodes_max):
+def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_nodes_max, u_start):
     """Integrate n_steps of ETD2 from x0 at t0; record every ``stride`` steps.
 
     ``model``: the ``Model`` of ``inputs``; ``limit``: the channels' ``CurrentLimit``
     (applied after each step when the amplifier limits are on); ``rec_rows``: the rows of
     Y recorded as displacements; ``n_nodes_max``: the largest free-node count of a
-    bearing circuit.
+    bearing circuit; ``u_start``: the inputs of the step before t0, to continue a run
+    (the last element returned by a previous call), or an empty array to start with one
+    first-order (ETD1) step.
 
     Returns (status, n_recorded, t, displacements, currents, voltages, forces, gap flux
-    densities, catcher forces/torques, final state).
+    densities, catcher forces/torques, final state, inputs of the step before the end).
     """
     n = x0.shape[0]
     nu = G1.shape[1]
@@ -507,7 +509,7 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
         st = inputs(t0 + step * h, step, x, u, model, scratch, step % stride == 0)
         if step == 0:
             for j in range(nu):
-                u_prev[j] = u[j]
+                u_prev[j] = u_start[j] if u_start.shape[0] == nu else u[j]
         if st != OK:
             status = st
         if step % stride == 0 and k_rec < n_rec:
@@ -548,4 +550,4 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
             break
         for j in range(nu):
             u_prev[j] = u[j]
-    return status, k_rec, t_rec, d_rec, i_rec, v_rec, f_rec, b_rec, c_rec, x
+    return status, k_rec, t_rec, d_rec, i_rec, v_rec, f_rec, b_rec, c_rec, x, u_prev

@@ -7,6 +7,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...standards import iso14839_2_zone
 from .plant import TransientPlant
@@ -161,10 +162,19 @@ def steady_amplitude(res: TransientResult, node: int, window_s: float) -> float:
     float
         The amplitude, m.
     """
-    sel = res.time_s >= res.time_s[-1] - window_s
-    yz = res.node(node)[:, sel]
+    yz = res.node(node)[:, _last_window(res.time_s, window_s)]
     c = yz.mean(axis=1, keepdims=True)
     return float(np.max(np.hypot(*(yz - c))))
+
+
+def _last_window(t: NDArray, window_s: float, offset_s: float = 0.0) -> NDArray:
+    """Samples of (t_end − offset − window, t_end − offset]: one whole window, its start
+    sample left out.  Over whole revolutions that start sample repeats the end one, and
+    counting it twice moves the orbit's centre by 1/N of the amplitude (8e-4 with 1250
+    samples), by whether rounding lets it in; half a sample of margin decides."""
+    dt = float(t[-1] - t[-2]) if t.size > 1 else 0.0
+    end = t[-1] - offset_s
+    return (t > end - window_s + 0.5 * dt) & (t <= end + 0.5 * dt)
 
 
 def unbalance_metrics(
@@ -202,7 +212,7 @@ def unbalance_metrics(
     win = revolutions * period
     amps = [steady_amplitude(res, k, win) for k in bearing_nodes]
     prev = []
-    sel_prev = (res.time_s >= res.time_s[-1] - 2 * win) & (res.time_s < res.time_s[-1] - win)
+    sel_prev = _last_window(res.time_s, win, win)
     for k in bearing_nodes:
         yz = res.node(k)[:, sel_prev]
         if yz.shape[1]:
@@ -211,7 +221,7 @@ def unbalance_metrics(
         abs(a - p) <= 0.01 * max(a, 1e-30) for a, p in zip(amps, prev, strict=True)
     )
     dmax = max(float(np.max(np.hypot(*res.node(k)))) for k in bearing_nodes)
-    sel = res.time_s >= res.time_s[-1] - win
+    sel = _last_window(res.time_s, win)
     coils = {}
     for b, (name, act) in enumerate(zip(plant.bearing_names, plant.actuators, strict=True)):
         if hasattr(act, "coil_current") and res.current.shape[0] >= 2 * b + 2:

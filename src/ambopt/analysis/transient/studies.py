@@ -13,6 +13,7 @@ from ...config.schema import LevitationConfig, TransientConfig, UnbalanceTransie
 from ..waterfall import waterfall
 from .dispatch import simulate
 from .equilibrium import rigid_offset_state, static_equilibrium
+from .fast import run_fast_until_steady
 from .metrics import levitation_metrics, unbalance_metrics
 from .plant import TransientPlant, build_plant
 from .reduction import reduce_plant
@@ -25,6 +26,7 @@ __all__ = [
     "plant_for",
     "run_up",
     "settle_time",
+    "slowest_decay",
     "unbalance_transient",
 ]
 
@@ -129,6 +131,28 @@ def levitation(system, plant: TransientPlant | None = None) -> TransientStudy:
     return TransientStudy(res, summ, lin)
 
 
+def slowest_decay(plant: TransientPlant, speed_rpm: float) -> float:
+    """Decay rate of the slowest decaying closed-loop mode, 1/s (0 when none decays).
+
+    Parameters
+    ----------
+    plant : TransientPlant
+        The plant.
+    speed_rpm : float
+        Spin speed, rpm.
+
+    Returns
+    -------
+    float
+        min(−Re λ) over the eigenvalues with Re λ < 0 (|λ| > 1e-6), 1/s.
+    """
+    A = plant.A0 + speed_rpm * math.pi / 30 * plant.A1
+    ev = np.linalg.eigvals(A)
+    decay = -ev.real[np.abs(ev) > 1e-6]
+    decay = decay[decay > 0]
+    return float(decay.min()) if decay.size else 0.0
+
+
 def settle_time(plant: TransientPlant, speed_rpm: float) -> float:
     """Time for the slowest closed-loop mode to decay by e⁻⁸.
 
@@ -144,13 +168,10 @@ def settle_time(plant: TransientPlant, speed_rpm: float) -> float:
     float
         The time, s, clipped to 0.05 … 2 s.
     """
-    A = plant.A0 + speed_rpm * math.pi / 30 * plant.A1
-    ev = np.linalg.eigvals(A)
-    decay = -ev.real[np.abs(ev) > 1e-6]
-    decay = decay[decay > 0]
-    if decay.size == 0:
+    rate = slowest_decay(plant, speed_rpm)
+    if rate <= 0.0:
         return 2.0
-    return float(min(max(8.0 / decay.min(), 0.05), 2.0))
+    return float(min(max(8.0 / rate, 0.05), 2.0))
 
 
 def unbalance_transient(system, plant: TransientPlant | None = None) -> TransientStudy:
@@ -179,8 +200,19 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
     window = ut.steady_revolutions * 60.0 / rpm
     t_end = ut.duration_s if ut.duration_s is not None else settle_time(plant, rpm) + 2 * window
     sp = Speed.rpm(rpm)
-    res = _run(plant, x0, t_end, sp, tr.model, tr, dt=ut.time_step_s)
     nodes = [b.node for b in system.config.bearings]
+    early = ut.duration_s is None and ut.stop_at_steady_state and tr.method == "fast"
+
+    def run(x_start, model):
+        if not early:
+            return _run(plant, x_start, t_end, sp, model, tr, dt=ut.time_step_s)
+        return run_fast_until_steady(
+            plant, x_start, t_end, sp, Flags.of_model(model), ut.time_step_s or tr.time_step_s,
+            tr.record_interval_s, window, nodes, slowest_decay(plant, rpm), ut.steady_tolerance,
+            tr.sensor_noise_m, tr.seed, model,
+        )  # fmt: skip
+
+    res = run(x0, tr.model)
     clr = min_clearance(system)
     summ = unbalance_metrics(res, nodes, rpm, ut.steady_revolutions, clr, plant)
     summ["static_equilibrium_converged"] = converged
@@ -188,7 +220,7 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
     lin = None
     if tr.compare_linear and tr.model != "linear":
         xl, _ = static_equilibrium(plant, Flags.of_model("linear"), rpm)
-        lin = _run(plant, xl, t_end, sp, "linear", tr, dt=ut.time_step_s)
+        lin = run(xl, "linear")
         summ["linear"] = unbalance_metrics(lin, nodes, rpm, ut.steady_revolutions, clr, plant)
     return TransientStudy(res, summ, lin)
 

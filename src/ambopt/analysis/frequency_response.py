@@ -1,0 +1,201 @@
+"""Steady harmonic response of the (closed-loop) system in second-order form.
+
+The first-order closed loop Ẋ = A(Ω) X + B u has 2n + n_w states (n mechanical DOFs,
+n_w electronics and support states).  At an excitation frequency ω its harmonic
+response X = (iω I − A)⁻¹ B u is found here without that (2n + n_w)-square dense solve:
+the electronics and support states obey (iω I − A_ww) w = A_wq q + B_w u, so they drop
+out and leave the n × n dynamic stiffness
+
+    Z(ω) = K − ω² M + iω (C + Ω G) − P H(ω),    H(ω) = F_q + F_w (iω I − A_ww)⁻¹ A_wq,
+
+where H(ω) is each channel's force per rotor displacement: the AMB loop as a
+frequency-dependent bearing impedance (its rows sit on the actuator DOFs, its columns
+on the sensed and actuator DOFs).  Z is banded in node order (beam elements couple
+neighbouring nodes; a sensor beside its actuator adds a few diagonals), so it is
+factored with LAPACK's banded LU (``zgbsv``) in O(n b²) for a bandwidth b.  A damping
+matrix that couples every DOF (modal damping, C = M Φ Δ Φᵀ M) makes Z full; it is then
+factored densely, still n × n instead of (2n + n_w) × (2n + n_w), about 10× less work.
+The full state X = [q, iω q, w] is returned, so every output map of the closed loop applies to it.
+All channels (the columns of the right-hand side) are solved with one factorization.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from ..system.closed_loop import ClosedLoop, LoopCoupling
+from ..system.model import System
+
+__all__ = ["HarmonicSolver"]
+
+# Banded LU costs about n (l + u + 1)² against n³/3 for a dense one; past a quarter of
+# the matrix the band is mostly zeros and the dense factorization is faster.
+_MAX_BAND_FRACTION = 0.25
+
+
+def _band(A: sp.coo_matrix, lower: int, upper: int, n: int) -> NDArray:
+    """LAPACK band storage ab[upper + i − j, j] = A[i, j] of a square sparse matrix."""
+    ab = np.zeros((lower + upper + 1, n), dtype=complex)
+    np.add.at(ab, (upper + A.row - A.col, A.col), A.data)
+    return ab
+
+
+class HarmonicSolver:
+    """Harmonic responses of a system and its closed loop at any frequency and speed.
+
+    Parameters
+    ----------
+    system : System
+        The system model: sparse M (kg), C (N·s/m), G (kg·m² per rad/s of spin) and
+        K (N/m) with the AMBs' open-loop position stiffness in K.
+    closed_loop : ClosedLoop, optional
+        The system's closed loop (its ``coupling`` is used); None: the mechanical model
+        only (no electronics), the state then being [q, q̇].
+    method : {"auto", "banded", "dense"}, default "auto"
+        Factorization of Z(ω): "auto" takes the banded LU when the band holds at most a
+        quarter of the matrix, else the dense one.
+    """
+
+    def __init__(
+        self, system: System, closed_loop: ClosedLoop | None = None, method: str = "auto"
+    ) -> None:
+        if method not in ("auto", "banded", "dense"):
+            raise ValueError(f"method must be 'auto', 'banded' or 'dense', not {method!r}")
+        n = system.n_dof
+        cp = closed_loop.coupling if closed_loop is not None else None
+        if closed_loop is not None and cp is None:  # pragma: no cover - built by build_closed_loop
+            raise ValueError("the closed loop carries no second-order coupling")
+        if cp is None:
+            z = np.zeros((n, 0))
+            cp = LoopCoupling(
+                z, z.T, np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)),
+                np.zeros((0, n)), np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)),
+            )  # fmt: skip
+        self.n_dof = n
+        self.coupling = cp
+        self.n_states = 2 * n + cp.n_w
+        mats = [sp.coo_matrix(a) for a in (system.K, system.M, system.C, system.G)]
+        # the loop block: actuator DOFs (rows of P) by the DOFs the loop reads
+        self._rows = np.flatnonzero(np.any(cp.P != 0, axis=1))
+        read = np.any(cp.F_q != 0, axis=0) | np.any(cp.A_wq != 0, axis=0)
+        self._cols = np.flatnonzero(read)
+        r = np.concatenate([m.row for m in mats] + [np.repeat(self._rows, self._cols.size)])
+        c = np.concatenate([m.col for m in mats] + [np.tile(self._cols, self._rows.size)])
+        self.lower = int(max(np.max(r - c, initial=0), 0))
+        self.upper = int(max(np.max(c - r, initial=0), 0))
+        narrow = (self.lower + self.upper + 1) <= max(_MAX_BAND_FRACTION * n, 12)
+        self.banded = method == "banded" or (method == "auto" and narrow)
+        if self.banded:
+            self._bands = [_band(m, self.lower, self.upper, n) for m in mats]
+            self._block_index = (
+                self.upper + self._rows[:, None] - self._cols[None, :],
+                np.broadcast_to(self._cols[None, :], (self._rows.size, self._cols.size)),
+            )
+        else:
+            self._mats = [m.toarray() for m in mats]
+        self._P_rows = cp.P[self._rows]  # (n_rows, m)
+        self._Fq_cols = cp.F_q[:, self._cols]
+        self._Awq_cols = cp.A_wq[:, self._cols]
+
+    def impedance(self, frequency_rad_s: float) -> NDArray:
+        """Each channel's force per displacement of the DOFs the loop reads, at iω.
+
+        Parameters
+        ----------
+        frequency_rad_s : float
+            Excitation frequency ω, rad/s.
+
+        Returns
+        -------
+        ndarray, shape (m, n_read), complex
+            H(ω) = F_q + F_w (iω I − A_ww)⁻¹ A_wq on the read DOFs, N/m (and N/rad).
+        """
+        cp = self.coupling
+        if cp.n_w == 0:
+            return self._Fq_cols.astype(complex)
+        S = 1j * frequency_rad_s * np.eye(cp.n_w) - cp.A_ww
+        return self._Fq_cols + cp.F_w @ np.linalg.solve(S, self._Awq_cols)
+
+    def solve(
+        self,
+        frequency_rad_s: float,
+        speed_rad_s: float,
+        force: NDArray | None = None,
+        injection: NDArray | None = None,
+        runout: NDArray | None = None,
+    ) -> NDArray:
+        """Harmonic state amplitudes X for inputs u e^{iωt} at a spin speed.
+
+        Parameters
+        ----------
+        frequency_rad_s : float
+            Excitation frequency ω, rad/s.
+        speed_rad_s : float
+            Spin speed Ω, rad/s (enters through the gyroscopic matrix).
+        force : ndarray, shape (n_dof,) or (n_dof, p), optional
+            Complex external force amplitudes on the mechanical DOFs, N (N·m on
+            rotations).
+        injection : ndarray, shape (m,) or (m, p), optional
+            Complex injection amplitudes at the controllers' inputs, V.
+        runout : ndarray, shape (m,) or (m, p), optional
+            Complex sensor-runout amplitudes per channel, m.
+
+        Returns
+        -------
+        ndarray, shape (n_states,) or (n_states, p), complex
+            X = [q, iω q, w]: displacements (m, rad), velocities and the electronics
+            and support states, ordered as the closed loop's state; 1-D when every
+            input given is 1-D.
+        """
+        cp, n, w = self.coupling, self.n_dof, frequency_rad_s
+        given = [a for a in (force, injection, runout) if a is not None]
+        if not given:
+            raise ValueError("give at least one of force, injection, runout")
+        vector = all(np.ndim(a) == 1 for a in given)
+        p = 1 if vector else max(np.shape(a)[1] for a in given if np.ndim(a) == 2)
+
+        def cols(a: Any, rows: int) -> NDArray:
+            if a is None:
+                return np.zeros((rows, p), dtype=complex)
+            a = np.asarray(a, dtype=complex)
+            return np.broadcast_to(a[:, None] if a.ndim == 1 else a, (rows, p))
+
+        m = cp.P.shape[1]
+        f = cols(force, n).copy()
+        e, r = cols(injection, m), cols(runout, m)
+        b_w = cp.B_we @ e + cp.B_wr @ r
+        f_ch = cp.F_e @ e + cp.F_r @ r  # channel forces fed straight through
+        if cp.n_w:
+            lu = sla.lu_factor(1j * w * np.eye(cp.n_w) - cp.A_ww, check_finite=False)
+            Sinv_Awq = sla.lu_solve(lu, self._Awq_cols, check_finite=False)
+            H = self._Fq_cols + cp.F_w @ Sinv_Awq
+            Sinv_bw = sla.lu_solve(lu, b_w, check_finite=False)
+            f_ch = f_ch + cp.F_w @ Sinv_bw
+        else:
+            H = self._Fq_cols.astype(complex)
+        f += cp.P @ f_ch
+        block = self._P_rows @ H  # loop force on the actuator rows per read DOF
+        s2, s1 = -w * w, 1j * w
+        if self.banded:
+            bK, bM, bC, bG = self._bands
+            ab = bK + s2 * bM + s1 * (bC + speed_rad_s * bG)
+            np.subtract.at(ab, self._block_index, block)
+            q = sla.solve_banded(
+                (self.lower, self.upper), ab, f, overwrite_ab=True, check_finite=False
+            )
+        else:
+            K, M, C, G = self._mats
+            Z = K + s2 * M + s1 * (C + speed_rad_s * G)
+            Z[np.ix_(self._rows, self._cols)] -= block
+            q = sla.solve(Z, f, overwrite_a=True, check_finite=False)
+        X = np.empty((self.n_states, p), dtype=complex)
+        X[:n] = q
+        X[n : 2 * n] = s1 * q
+        if cp.n_w:
+            X[2 * n :] = Sinv_Awq @ q[self._cols] + Sinv_bw
+        return X[:, 0] if vector else X

@@ -1,0 +1,183 @@
+"""The eigen paths (dense LAPACK, sparse shift-invert ARPACK) and the second-order
+harmonic solve, against each other and against independent references.
+
+References:
+- eigenvalues: Newton's method on the second-order nonlinear eigenproblem
+  T(λ) q = [K − P H(λ) + λ (C + ΩG) + λ² M] q = 0, with the loop's impedance
+  H(λ) = F_q + F_w (λI − A_ww)⁻¹ A_wq, started from each computed eigenvalue.  It uses
+  neither first-order form nor M⁻¹, and converges quadratically to ~1e-13 here.
+- harmonic responses: the first-order state-space solve (iωI − A) X = B u, made accurate
+  by three steps of iterative refinement with residuals in extended precision (the
+  plain LU solve of that 300-state system is off by up to 5e-9 at low speed).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ambopt
+from ambopt.analysis.frequency_response import HarmonicSolver
+from ambopt.analysis.harmonic import _forces, unbalance_response
+from ambopt.analysis.modal import eigen_path
+from ambopt.system.closed_loop import build_closed_loop
+
+ROTORS = ("homb_rotor", "heavy_rotor_hemb")  # the shipped homopolar and heteropolar rotors
+
+
+def _system(name):
+    return ambopt.build_system(ambopt.load_config(ambopt.example_path(name)))
+
+
+def _T(system, cl, om):
+    """T(λ) and T'(λ) of the second-order eigenproblem (dense)."""
+    K, M = system.K.toarray(), system.M.toarray()
+    D = (system.C + om * system.G).toarray()
+    cp = cl.coupling if cl is not None else None
+
+    def T(lam):
+        A, dA = K + lam * D + lam * lam * M, D + 2 * lam * M
+        if cp is not None and cp.n_w:
+            S = lam * np.eye(cp.n_w) - cp.A_ww
+            X = np.linalg.solve(S, cp.A_wq)
+            A = A - cp.P @ (cp.F_q + cp.F_w @ X)
+            dA = dA + cp.P @ (cp.F_w @ np.linalg.solve(S, X))
+        return A, dA
+
+    return T
+
+
+def _newton(T, lam, iters=8):
+    """Newton on σ_min(T(λ)) = 0 with the singular vectors as left/right null vectors."""
+    lam = complex(lam)
+    for _ in range(iters):
+        A, dA = T(lam)
+        U, _, Vh = np.linalg.svd(A)
+        x, y = Vh[-1].conj(), U[:, -1]
+        step = (y.conj() @ A @ x) / (y.conj() @ dA @ x)
+        lam -= step
+        if abs(step) < 1e-15 * abs(lam):
+            break
+    return lam
+
+
+@pytest.mark.parametrize("name", ROTORS)
+@pytest.mark.parametrize("rpm", [0.0, 3600.0, 9000.0])
+@pytest.mark.parametrize("loop", [False, True], ids=["mechanical", "closed_loop"])
+def test_dense_and_sparse_paths_agree_and_match_newton(name, rpm, loop):
+    system = _system(name)
+    cl = build_closed_loop(system) if loop else False
+    n = 12
+    dense = ambopt.modal_analysis(system, rpm, n_modes=n, closed_loop=cl, solver="dense")
+    sparse = ambopt.modal_analysis(system, rpm, n_modes=n, closed_loop=cl, solver="sparse")
+    assert dense.all_modes_solved and not sparse.all_modes_solved
+    assert dense.eigenvalues.size == sparse.eigenvalues.size == n
+    # the first modes, sorted by |λ|: 6.5e-11 the largest difference measured
+    np.testing.assert_allclose(sparse.eigenvalues, dense.eigenvalues, rtol=1e-8)
+    T = _T(system, cl if loop else None, rpm * np.pi / 30)
+    ref = np.array([_newton(T, lam) for lam in dense.eigenvalues])
+    # each path against Newton: at most 1.2e-10 measured (dense, with the velocity
+    # scaling; 2e-8 without it), so 1e-9 leaves an 8x margin
+    np.testing.assert_allclose(dense.eigenvalues, ref, rtol=1e-9)
+    np.testing.assert_allclose(sparse.eigenvalues, ref, rtol=1e-9)
+
+
+def _friswell(ne):
+    from test_gyroscopic import friswell_591
+
+    over = {
+        "rotor.sections.0.n_elements": ne,
+        "disks.0.node": 2 * (ne // 6) + 1,
+        "disks.1.node": 4 * (ne // 6) + 1,
+        "bearings.1.node": ne + 1,
+    }
+    return ambopt.build_system(ambopt.apply_overrides(friswell_591(), over))
+
+
+def test_sparse_path_lists_exactly_the_lowest_modes():
+    # 48 elements, 294 DOF: the automatic choice is sparse for 12 modes of a Campbell
+    # diagram, and the list must be the dense one's first 12 (no mode skipped)
+    system = _friswell(48)
+    auto = ambopt.modal_analysis(system, 4000.0, n_modes=12, full_spectrum=False)
+    dense = ambopt.modal_analysis(system, 4000.0, n_modes=12, solver="dense")
+    assert not auto.all_modes_solved
+    np.testing.assert_allclose(auto.eigenvalues, dense.eigenvalues, rtol=1e-8)
+    assert auto.kinds == dense.kinds and auto.whirl == dense.whirl
+
+
+def test_eigen_path_choice():
+    assert eigen_path(84, 36) == "dense"  # 2 ms dense against 16 ms sparse
+    assert eigen_path(600, 36) == "sparse"  # 0.2 s against 22 ms
+    assert eigen_path(300, 36, full_spectrum=True) == "dense"  # verdict within 0.1 s
+    assert eigen_path(600, 36, full_spectrum=True) == "sparse"  # 0.2 s: over the budget
+    assert eigen_path(600, 36, "dense") == "dense"
+    assert eigen_path(84, 36, "sparse") == "sparse"
+    assert eigen_path(40, 39) == "dense"  # asking for (nearly) all of them
+
+
+def _refined_solve(S, b):
+    """(S) x = b with iterative refinement, residuals in extended precision."""
+    x = np.linalg.solve(S, b)
+    S_l = S.astype(np.clongdouble)
+    for _ in range(3):
+        r = b.astype(np.clongdouble) - S_l @ x.astype(np.clongdouble)
+        x = x + np.linalg.solve(S, r.astype(complex))
+    return x
+
+
+@pytest.mark.parametrize("name", ROTORS)
+@pytest.mark.parametrize("method", ["banded", "dense"])
+def test_harmonic_solve_equals_state_space(name, method):
+    system = _system(name)
+    cl = build_closed_loop(system)
+    h = HarmonicSolver(system, cl, method=method)
+    m = len(cl.channels)
+    rng = np.random.default_rng(7)
+    e = rng.standard_normal((m, m))
+    r = 1e-5 * rng.standard_normal((m, 2))
+    for rpm in (100.0, 3600.0, 9000.0):
+        om = rpm * np.pi / 30
+        A = cl.A(om)
+        for w in (0.3 * om, om, 7.0 * om):
+            S = 1j * w * np.eye(cl.n_states) - A
+            f = _forces(system, om)
+            for got, b in (
+                (h.solve(w, om, force=f), cl.Bf @ f),
+                (h.solve(w, om, injection=e), cl.Be @ e),
+                (h.solve(w, om, runout=r), cl.Br @ r),
+            ):
+                ref = _refined_solve(S, b)
+                # the full state, max norm: 7e-11 measured
+                assert np.abs(got - ref).max() <= 1e-9 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("name", ROTORS)
+def test_unbalance_sweep_equals_state_space(name):
+    system = _system(name)
+    cl = build_closed_loop(system)
+    speeds = np.linspace(12.0, 12000.0, 60)
+    u = unbalance_response(system, speeds, closed_loop=cl)
+    dofs = np.array([6 * (k - 1) + d for k in u.nodes for d in (1, 2)])
+    got = np.empty((dofs.size, speeds.size), dtype=complex)
+    got[0::2], got[1::2] = u.y, u.z
+    for j, rpm in enumerate(speeds):
+        om = rpm * np.pi / 30
+        ref = _refined_solve(1j * om * np.eye(cl.n_states) - cl.A(om), cl.Bf @ _forces(system, om))
+        # per speed, relative to the largest amplitude there: 7e-11 measured
+        assert np.abs(got[:, j] - ref[dofs]).max() <= 1e-9 * np.abs(ref[dofs]).max()
+
+
+def test_harmonic_solve_without_a_loop_is_the_dynamic_stiffness():
+    # coefficient bearings only: X = [q, iωq] with (K − ω²M + iω(C + ΩG)) q = f
+    system = _system("hemb_design_a")
+    h = HarmonicSolver(system)
+    assert h.banded and h.n_states == 2 * system.n_dof
+    om, w = 300.0, 450.0
+    f = np.zeros(system.n_dof, complex)
+    f[6 * 4 + 1] = 1.0
+    f[6 * 4 + 2] = -1j
+    Z = (system.K - w * w * system.M + 1j * w * (system.C + om * system.G)).toarray()
+    q = _refined_solve(Z, f)
+    x = h.solve(w, om, force=f)
+    assert np.abs(x[: system.n_dof] - q).max() <= 1e-12 * np.abs(q).max()
+    assert np.abs(x[system.n_dof :] - 1j * w * q).max() <= 1e-12 * np.abs(w * q).max()
