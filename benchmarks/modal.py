@@ -1,21 +1,34 @@
-"""Modal solver timings, side by side in one run: dense LAPACK against sparse ARPACK
-shift-invert for the HOMB rotor at several mesh sizes, and a full Campbell sweep.
+"""The eigen paths' cost model, measured: dense LAPACK against sparse ARPACK shift-invert.
 
-Run: .venv/bin/python benchmarks/modal.py
+For the Friswell 5.9.1 rotor refined to 6 … 192 elements (84 … 2316 states) and for
+k = 24, 36 and 48 eigenvalues, the dense and the sparse solves are timed side by side with
+one BLAS thread (best of three), beside what ``analysis.modal``'s cost model
+(``DENSE_COST_S``, ``SPARSE_COST_S``) predicts and the path ``eigen_path`` takes.  The
+model's constants come from this table; rerun it on another machine to see whether the
+choice still holds there.  Last, a 51-speed Campbell diagram at each size.
+
+Run: .venv/bin/python benchmarks/modal.py [--sizes 6 12 24 48 96 192]
 """
 
 from __future__ import annotations
 
+import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 import ambopt
-from ambopt.analysis.modal import complex_modes
+from ambopt.analysis.modal import DENSE_COST_S, SPARSE_COST_S, complex_modes, eigen_path
+from ambopt.threads import one_blas_thread
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from test_gyroscopic import friswell_591
 
 
 def _best(f, repeat=3):
-    best = np.inf
+    best, out = np.inf, None
     for _ in range(repeat):
         t0 = time.perf_counter()
         out = f()
@@ -23,39 +36,43 @@ def _best(f, repeat=3):
     return best, out
 
 
+def friswell(ne: int):
+    """The Friswell 5.9.1 rotor in ``ne`` elements (a multiple of 6), as a System."""
+    over = {
+        "rotor.sections.0.n_elements": ne,
+        "disks.0.node": 2 * (ne // 6) + 1,
+        "disks.1.node": 4 * (ne // 6) + 1,
+        "bearings.1.node": ne + 1,
+    }
+    return ambopt.build_system(ambopt.apply_overrides(friswell_591(), over))
+
+
 def main() -> None:
-    base = ambopt.load_config(ambopt.example_path("homb_rotor"))
-    print(
-        f"{'elements':>8} {'dof':>6} {'build s':>9} {'dense s':>9} {'sparse s':>9} "
-        f"{'dense/sparse':>12} {'max rel diff':>12}"
-    )
-    for factor in (1, 3, 6, 12):
-        over = {f"rotor.sections.{i}.n_elements": n * factor for i, n in enumerate((1, 20, 1))}
-        over |= {
-            "bearings.0.node": 4 * factor + 1,
-            "bearings.1.node": 18 * factor + 1,
-            "sensors.0.node": 4 * factor + 1,
-            "sensors.1.node": 18 * factor + 1,
-        }
-        cfg = ambopt.apply_overrides(base, over)
-        t_build, sys_ = _best(lambda cfg=cfg: ambopt.build_system(cfg))
-        om = 3600 * np.pi / 30
-        args = (sys_.M, sys_.C, sys_.G, sys_.K, om)
-        t_dense, d = _best(lambda args=args: complex_modes(*args), repeat=1 if factor > 6 else 3)
-        t_sparse, s = _best(lambda args=args: complex_modes(*args, n_modes=8, dense_limit=0))
-        ld = d.eigenvalues[np.abs(d.eigenvalues) > 1.0][:8]
-        ls = s.eigenvalues[np.abs(s.eigenvalues) > 1.0][:8]
-        diff = float(np.max(np.abs(ls / ld - 1)))
-        print(
-            f"{22 * factor:8d} {sys_.n_dof:6d} {t_build:9.4f} {t_dense:9.4f} {t_sparse:9.4f} "
-            f"{t_dense / t_sparse:12.1f} {diff:12.2e}"
-        )
-    sys_ = ambopt.build_system(base)
-    t_c, c = _best(lambda: ambopt.campbell(sys_), repeat=1)
-    print(
-        f"Campbell of homb_rotor: {c.speeds_rpm.size} speeds x {c.n_branches} branches "
-        f"in {t_c:.2f} s"
-    )
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=int, nargs="+", default=[6, 12, 24, 48, 96, 192])
+    args = ap.parse_args()
+    om = 4000 * np.pi / 30
+    print(f"{'elements':>8} {'states':>6} {'k':>3} {'dense s':>9} {'(model)':>8} "
+          f"{'sparse s':>9} {'(model)':>8} {'auto':>6} {'faster':>6}")  # fmt: skip
+    with one_blas_thread():
+        for ne in args.sizes:
+            s = friswell(ne)
+            N = 2 * s.n_dof
+            mats = (s.M, s.C, s.G, s.K, om)
+            t_d, _ = _best(lambda m=mats: complex_modes(*m), 1 if N > 1200 else 3)
+            for k in (24, 36, 48):
+                n_modes = (k - 12) // 2
+                t_s, _ = _best(lambda m=mats, q=n_modes: complex_modes(*m, q, "sparse", 1e-3))
+                pd = DENSE_COST_S[0] + DENSE_COST_S[1] * N**3
+                ps = SPARSE_COST_S[0] + SPARSE_COST_S[1] * k + SPARSE_COST_S[2] * N
+                choice = eigen_path(N, k)
+                faster = "dense" if t_d < t_s else "sparse"
+                print(f"{ne:8d} {N:6d} {k:3d} {t_d:9.4f} {pd:8.4f} {t_s:9.4f} {ps:8.4f} "
+                      f"{choice:>6} {faster:>6}")  # fmt: skip
+        for ne in args.sizes:
+            s = friswell(ne)
+            t_c, c = _best(lambda s=s: ambopt.campbell(s, np.linspace(0, 10000, 51), 12), 1)
+            print(f"Campbell, {ne} elements: 51 speeds x {c.n_branches} branches in {t_c:.2f} s")
 
 
 if __name__ == "__main__":

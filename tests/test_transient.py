@@ -485,3 +485,27 @@ def test_stopping_at_steady_state_keeps_the_full_runs_results(name):
     assert a == pytest.approx(long["steady_amplitude_m"], rel=2e-4)  # 2x the stop tolerance
     for k in ("max_current_A", "max_voltage_V", "max_flux_density_T", "max_displacement_m"):
         assert stop[k] == pytest.approx(full[k], rel=2e-4), k
+
+
+def test_harmonic_start_is_on_the_steady_orbit():
+    """Started on the linear plant's steady orbit, the linear unbalance transient of
+    homb_opt_base is periodic from t = 0: its first window's amplitude is the steady
+    one within 1e-4 (4.3e-5 measured: the first step is ETD1), it stops after the three
+    windows the stop needs, and its steady amplitude equals the full equilibrium-start
+    run's within 1e-3 (issue 15; 6e-6 measured)."""
+    full = _unbalance_summary("homb_opt_base", stop_at_steady_state=False).summary
+    st = _unbalance_summary("homb_opt_base", start="harmonic")
+    s = st.summary
+    win = 3 * 60.0 / 3600.0  # steady_revolutions = 3
+    assert s["duration_s"] == pytest.approx(3 * win, rel=1e-9)
+    assert s["steady_amplitude_m"] == pytest.approx(full["steady_amplitude_m"], rel=1e-3)
+    first = T.steady_amplitude(replace_time(st.result, win), 5, win)
+    assert first == pytest.approx(s["steady_amplitude_per_bearing_m"][0], rel=1e-4)
+
+
+def replace_time(res, t_end):
+    """The part of a run up to t_end (a TransientResult cut at a recorded time)."""
+    from dataclasses import replace
+
+    k = int(np.searchsorted(res.time_s, t_end + 1e-12))
+    return replace(res, time_s=res.time_s[:k], displacement=res.displacement[:, :, :k])

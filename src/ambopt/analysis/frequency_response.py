@@ -24,9 +24,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sp
 from numpy.typing import NDArray
+from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg.lapack import zgbsv, zgesv
 
 from ..system.closed_loop import ClosedLoop, LoopCoupling
 from ..system.model import System
@@ -39,9 +40,10 @@ _MAX_BAND_FRACTION = 0.25
 
 
 def _band(A: sp.coo_matrix, lower: int, upper: int, n: int) -> NDArray:
-    """LAPACK band storage ab[upper + i − j, j] = A[i, j] of a square sparse matrix."""
-    ab = np.zeros((lower + upper + 1, n), dtype=complex)
-    np.add.at(ab, (upper + A.row - A.col, A.col), A.data)
+    """LAPACK ``gbsv`` band storage of a square sparse matrix: ab[l + u + i − j, j] = A[i, j],
+    with ``lower`` (l) spare rows on top for the LU's fill-in."""
+    ab = np.zeros((2 * lower + upper + 1, n), dtype=complex)
+    np.add.at(ab, (lower + upper + A.row - A.col, A.col), A.data)
     return ab
 
 
@@ -93,11 +95,12 @@ class HarmonicSolver:
         if self.banded:
             self._bands = [_band(m, self.lower, self.upper, n) for m in mats]
             self._block_index = (
-                self.upper + self._rows[:, None] - self._cols[None, :],
+                self.lower + self.upper + self._rows[:, None] - self._cols[None, :],
                 np.broadcast_to(self._cols[None, :], (self._rows.size, self._cols.size)),
             )
         else:
             self._mats = [m.toarray() for m in mats]
+            self._ix = np.ix_(self._rows, self._cols)
         self._P_rows = cp.P[self._rows]  # (n_rows, m)
         self._Fq_cols = cp.F_q[:, self._cols]
         self._Awq_cols = cp.A_wq[:, self._cols]
@@ -158,41 +161,51 @@ class HarmonicSolver:
             raise ValueError("give at least one of force, injection, runout")
         vector = all(np.ndim(a) == 1 for a in given)
         p = 1 if vector else max(np.shape(a)[1] for a in given if np.ndim(a) == 2)
+        m = cp.P.shape[1]
 
-        def cols(a: Any, rows: int) -> NDArray:
+        def cols(a: Any, rows: int) -> NDArray | None:
             if a is None:
-                return np.zeros((rows, p), dtype=complex)
+                return None
             a = np.asarray(a, dtype=complex)
             return np.broadcast_to(a[:, None] if a.ndim == 1 else a, (rows, p))
 
-        m = cp.P.shape[1]
-        f = cols(force, n).copy()
+        f = np.zeros((n, p), dtype=complex) if force is None else np.array(cols(force, n))
         e, r = cols(injection, m), cols(runout, m)
-        b_w = cp.B_we @ e + cp.B_wr @ r
-        f_ch = cp.F_e @ e + cp.F_r @ r  # channel forces fed straight through
+        b_w = np.zeros((cp.n_w, p), dtype=complex)
+        f_ch = np.zeros((m, p), dtype=complex)  # channel forces fed straight through
+        if e is not None:
+            b_w += cp.B_we @ e
+            f_ch += cp.F_e @ e
+        if r is not None:
+            b_w += cp.B_wr @ r
+            f_ch += cp.F_r @ r
         if cp.n_w:
-            lu = sla.lu_factor(1j * w * np.eye(cp.n_w) - cp.A_ww, check_finite=False)
-            Sinv_Awq = sla.lu_solve(lu, self._Awq_cols, check_finite=False)
+            lu = lu_factor(1j * w * np.eye(cp.n_w) - cp.A_ww, check_finite=False)
+            Sinv_Awq = lu_solve(lu, self._Awq_cols, check_finite=False)
             H = self._Fq_cols + cp.F_w @ Sinv_Awq
-            Sinv_bw = sla.lu_solve(lu, b_w, check_finite=False)
-            f_ch = f_ch + cp.F_w @ Sinv_bw
+            Sinv_bw = lu_solve(lu, b_w, check_finite=False)
+            f_ch += cp.F_w @ Sinv_bw
         else:
             H = self._Fq_cols.astype(complex)
-        f += cp.P @ f_ch
+        if m:
+            f += cp.P @ f_ch
         block = self._P_rows @ H  # loop force on the actuator rows per read DOF
         s2, s1 = -w * w, 1j * w
         if self.banded:
             bK, bM, bC, bG = self._bands
             ab = bK + s2 * bM + s1 * (bC + speed_rad_s * bG)
-            np.subtract.at(ab, self._block_index, block)
-            q = sla.solve_banded(
-                (self.lower, self.upper), ab, f, overwrite_ab=True, check_finite=False
-            )
+            if block.size:
+                np.subtract.at(ab, self._block_index, block)
+            _, _, q, info = zgbsv(self.lower, self.upper, ab, f, overwrite_ab=1, overwrite_b=1)
         else:
             K, M, C, G = self._mats
             Z = K + s2 * M + s1 * (C + speed_rad_s * G)
-            Z[np.ix_(self._rows, self._cols)] -= block
-            q = sla.solve(Z, f, overwrite_a=True, check_finite=False)
+            Z[self._ix] -= block
+            _, _, q, info = zgesv(Z, f, overwrite_a=1, overwrite_b=1)
+        if info > 0:
+            raise np.linalg.LinAlgError(
+                f"the dynamic stiffness is singular at {w:g} rad/s (resonance without damping)"
+            )
         X = np.empty((self.n_states, p), dtype=complex)
         X[:n] = q
         X[n : 2 * n] = s1 * q

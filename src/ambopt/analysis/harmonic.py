@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize_scalar
+from scipy.optimize import brentq, minimize_scalar
 
 from ..standards import api617_required_separation_margin, separation_margin
 from ..system.closed_loop import ClosedLoop, build_closed_loop, has_loops
@@ -195,8 +195,9 @@ def unbalance_response(
 
 
 def _half_power_af(speeds, amp, i, nc, ap, a_of) -> float | None:
-    """N_c / (N₂ − N₁) with the speeds where the amplitude falls to A_peak/√2, found by
-    resampling 81 speeds between the grid points that bracket them and interpolating."""
+    """N_c / (N₂ − N₁) with N₁, N₂ the speeds nearest the peak where the amplitude falls
+    to A_peak/√2: bracketed on 9 resampled speeds of each flank between the grid points
+    beyond them, then found by Brent's method to 1e-9 N_c."""
     target = ap / np.sqrt(2.0)
     lo = i
     while lo > 0 and amp[lo] > target:
@@ -206,12 +207,17 @@ def _half_power_af(speeds, amp, i, nc, ap, a_of) -> float | None:
         hi += 1
     if amp[lo] > target or amp[hi] > target:
         return None
-    left = np.linspace(speeds[lo], nc, 41)
-    right = np.linspace(nc, speeds[hi], 41)
-    al = np.array([a_of(r) for r in left])
-    ar = np.array([a_of(r) for r in right])
-    k = int(np.flatnonzero(al <= target).max())
-    n1 = np.interp(target, [al[k], al[k + 1]], [left[k], left[k + 1]])
-    k = int(np.flatnonzero(ar <= target).min())
-    n2 = np.interp(target, [ar[k], ar[k - 1]], [right[k], right[k - 1]])
+
+    def g(r: float) -> float:
+        return a_of(r) - target
+
+    tol = 1e-9 * nc
+    left = np.linspace(speeds[lo], nc, 9)
+    gl = np.array([g(r) for r in left[:-1]] + [ap - target])
+    k = int(np.flatnonzero(gl <= 0).max())
+    n1 = left[k] if gl[k] == 0 else brentq(g, left[k], left[k + 1], xtol=tol)
+    right = np.linspace(nc, speeds[hi], 9)
+    gr = np.array([ap - target] + [g(r) for r in right[1:]])
+    k = int(np.flatnonzero(gr <= 0).min())
+    n2 = right[k] if gr[k] == 0 else brentq(g, right[k - 1], right[k], xtol=tol)
     return float(nc / (n2 - n1)) if n2 > n1 else None

@@ -56,6 +56,10 @@ class UnbalanceTransientConfig(_Strict):
     # run (`transient.fast.run_fast_until_steady`); false runs the full settling time
     stop_at_steady_state: StrictBool = True
     steady_tolerance: Annotated[float, _NUMBER, Field(gt=0, le=0.01, allow_inf_nan=False)] = 1e-4
+    # "equilibrium": the unbalance acts from t = 0 on the rotor at its static equilibrium
+    # (the start-up overshoot counts in the peaks); "harmonic": the run starts on the
+    # linear steady orbit about that equilibrium, so the peaks are those of operation
+    start: Literal["equilibrium", "harmonic"] = "equilibrium"
 
 
 class RunUpConfig(_Strict):

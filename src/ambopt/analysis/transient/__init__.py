@@ -42,6 +42,7 @@ from .reference import run_reference
 from .state import STATUS, Flags, Speed, TransientResult
 from .studies import (
     TransientStudy,
+    harmonic_offset,
     levitation,
     min_clearance,
     plant_for,
@@ -63,6 +64,7 @@ __all__ = [
     "circuit_table",
     "etd_matrices",
     "flux_at_max_current",
+    "harmonic_offset",
     "levitation",
     "levitation_metrics",
     "min_clearance",

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...config.schema import LevitationConfig, TransientConfig, UnbalanceTransientConfig
 from ..waterfall import waterfall
@@ -21,6 +22,7 @@ from .state import Flags, Speed, TransientResult
 
 __all__ = [
     "TransientStudy",
+    "harmonic_offset",
     "levitation",
     "min_clearance",
     "plant_for",
@@ -174,8 +176,38 @@ def settle_time(plant: TransientPlant, speed_rpm: float) -> float:
     return float(min(max(8.0 / rate, 0.05), 2.0))
 
 
+def harmonic_offset(plant: TransientPlant, speed_rpm: float) -> NDArray:
+    """The linear plant's steady unbalance orbit at t = 0, as a state offset.
+
+    Solves (iΩI − A(Ω)) X = B_u U for the rotating unbalance forces
+    F_y = Re(meΩ² e^{i(Ωt + φ)}), F_z = Re(−i meΩ² e^{i(Ωt + φ)}) and returns Re X: the
+    state x(0) − x_eq of the periodic solution x(t) = x_eq + Re(X e^{iΩt}).
+
+    Parameters
+    ----------
+    plant : TransientPlant
+        The plant (full or reduced) of the run.
+    speed_rpm : float
+        Constant spin speed, rpm.
+
+    Returns
+    -------
+    ndarray, shape (n_states,)
+        The offset from the static equilibrium.
+    """
+    om = speed_rpm * math.pi / 30
+    A = plant.A0 + om * plant.A1
+    U = np.zeros(2 * plant.n_unbalances, dtype=complex)
+    for k, (me, ph) in enumerate(plant.unbalance):
+        a = me * om * om * np.exp(1j * ph)
+        U[2 * k], U[2 * k + 1] = a, -1j * a
+    rhs = plant.B[:, plant.column("unbalance")] @ U
+    return np.linalg.solve(1j * om * np.eye(A.shape[0]) - A, rhs).real
+
+
 def unbalance_transient(system, plant: TransientPlant | None = None) -> TransientStudy:
-    """Unbalance transient from the static equilibrium (``transient.unbalance``).
+    """Unbalance transient from the static equilibrium, or from the linear steady orbit
+    about it (``transient.unbalance``, ``start``).
 
     Parameters
     ----------
@@ -197,6 +229,7 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
     plant = plant if plant is not None else plant_for(system, tr.method)
     flags = Flags.of_model(tr.model)
     x0, converged = static_equilibrium(plant, flags, rpm)
+    offset = harmonic_offset(plant, rpm) if ut.start == "harmonic" else 0.0
     window = ut.steady_revolutions * 60.0 / rpm
     t_end = ut.duration_s if ut.duration_s is not None else settle_time(plant, rpm) + 2 * window
     sp = Speed.rpm(rpm)
@@ -212,7 +245,7 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
             tr.sensor_noise_m, tr.seed, model,
         )  # fmt: skip
 
-    res = run(x0, tr.model)
+    res = run(x0 + offset, tr.model)
     clr = min_clearance(system)
     summ = unbalance_metrics(res, nodes, rpm, ut.steady_revolutions, clr, plant)
     summ["static_equilibrium_converged"] = converged
@@ -220,7 +253,7 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
     lin = None
     if tr.compare_linear and tr.model != "linear":
         xl, _ = static_equilibrium(plant, Flags.of_model("linear"), rpm)
-        lin = run(xl, "linear")
+        lin = run(xl + offset, "linear")
         summ["linear"] = unbalance_metrics(lin, nodes, rpm, ut.steady_revolutions, clr, plant)
     return TransientStudy(res, summ, lin)
 
