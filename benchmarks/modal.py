@@ -24,7 +24,7 @@ from ambopt.analysis.modal import DENSE_COST_S, SPARSE_COST_S, complex_modes, ei
 from ambopt.threads import one_blas_thread
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from test_gyroscopic import friswell_591
+from test_gyroscopic import friswell_refined  # the rotor of the validation test
 
 
 def _best(f, repeat=3):
@@ -38,13 +38,7 @@ def _best(f, repeat=3):
 
 def friswell(ne: int):
     """The Friswell 5.9.1 rotor in ``ne`` elements (a multiple of 6), as a System."""
-    over = {
-        "rotor.sections.0.n_elements": ne,
-        "disks.0.node": 2 * (ne // 6) + 1,
-        "disks.1.node": 4 * (ne // 6) + 1,
-        "bearings.1.node": ne + 1,
-    }
-    return ambopt.build_system(ambopt.apply_overrides(friswell_591(), over))
+    return ambopt.build_system(friswell_refined(ne))
 
 
 def main() -> None:

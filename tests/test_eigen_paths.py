@@ -83,15 +83,9 @@ def test_dense_and_sparse_paths_agree_and_match_newton(name, rpm, loop):
 
 
 def _friswell(ne):
-    from test_gyroscopic import friswell_591
+    from test_gyroscopic import friswell_refined
 
-    over = {
-        "rotor.sections.0.n_elements": ne,
-        "disks.0.node": 2 * (ne // 6) + 1,
-        "disks.1.node": 4 * (ne // 6) + 1,
-        "bearings.1.node": ne + 1,
-    }
-    return ambopt.build_system(ambopt.apply_overrides(friswell_591(), over))
+    return ambopt.build_system(friswell_refined(ne))
 
 
 def test_sparse_path_lists_exactly_the_lowest_modes():
@@ -181,3 +175,15 @@ def test_harmonic_solve_without_a_loop_is_the_dynamic_stiffness():
     x = h.solve(w, om, force=f)
     assert np.abs(x[: system.n_dof] - q).max() <= 1e-12 * np.abs(q).max()
     assert np.abs(x[system.n_dof :] - 1j * w * q).max() <= 1e-12 * np.abs(w * q).max()
+
+
+def test_sparse_path_capped_by_frequency_lists_the_modes_below_it():
+    # 30 modes asked for but a 300 Hz cap: the sparse list stops at the cap and equals
+    # the dense one's modes below it
+    system = _friswell(48)
+    kw = dict(n_modes=30, max_frequency_hz=300.0)
+    sparse = ambopt.modal_analysis(system, 4000.0, solver="sparse", **kw)
+    dense = ambopt.modal_analysis(system, 4000.0, solver="dense", **kw)
+    assert 0 < dense.eigenvalues.size < 30
+    assert np.all(dense.natural_frequencies_hz <= 300.0)
+    np.testing.assert_allclose(sparse.eigenvalues, dense.eigenvalues, rtol=1e-8)

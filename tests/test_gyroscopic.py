@@ -155,6 +155,20 @@ def friswell_591():
     )
 
 
+def friswell_refined(n_elements: int):
+    """Ex. 5.9.1 in ``n_elements`` elements (a multiple of 6): the disks stay at 0.5 m and
+    1.0 m and the bearings at the ends (the meshes of benchmarks/modal.py and
+    benchmarks/ross_compare.py)."""
+    k = n_elements // 6
+    over = {
+        "rotor.sections.0.n_elements": n_elements,
+        "disks.0.node": 2 * k + 1,
+        "disks.1.node": 4 * k + 1,
+        "bearings.1.node": n_elements + 1,
+    }
+    return ambopt.apply_overrides(friswell_591(), over)
+
+
 @pytest.mark.parametrize("rpm,ref", [(0.0, ROSS_0_RPM), (4000.0, ROSS_4000_RPM)])
 def test_friswell_example_591(rpm, ref):
     m = ambopt.modal_analysis(ambopt.build_system(friswell_591()), rpm, n_modes=10)

@@ -196,16 +196,25 @@ def _oscillatory(lam: NDArray, min_abs: float) -> NDArray:
 
 
 def _nearest_complete(
-    A, B, n: int, n_modes: int, min_abs: float, scale: float, exclude: NDArray | None = None
+    A,
+    B,
+    n: int,
+    n_modes: int,
+    min_abs: float,
+    scale: float,
+    exclude: NDArray | None = None,
+    max_abs: float = np.inf,
 ) -> tuple[NDArray, NDArray]:
     """Shift-invert with as many eigenvalues as it takes to list ``n_modes`` modes.
 
     ARPACK returns the k eigenvalues nearest σ, so every eigenvalue with
     |λ − σ| < r_k (the k-th distance) is among them, and every one with |λ| < r_k − |σ|.
     k starts at 2 n_modes + 12 (the conjugates, up to four rigid-body zeros and a
-    margin) and grows by half until ``n_modes`` modes lie inside that radius; the eigenvalues
-    beyond it are dropped, so the list is exactly the lowest modes by |λ|.  Eigenvalues
-    within 1e-3 (relative) of one in ``exclude`` (the electronics' own) are not counted.
+    margin) and grows by half until ``n_modes`` modes lie inside that radius; the
+    eigenvalues beyond it are dropped, so the list is exactly the lowest modes by |λ|.
+    Eigenvalues within 1e-3 (relative) of one in ``exclude`` (the electronics' own) are
+    not counted.  It also stops once the radius passes ``max_abs`` (rad/s): every mode
+    below that frequency is then in the list, all that a listing capped there needs.
     The shift is σ = −1e-2 γ (``scale`` = γ of `_velocity_scale`): off the rigid-body
     zeros, whose 1/|σ| would otherwise swamp the wanted modes' Ritz values, and close
     enough to the origin to pick the lowest modes first.
@@ -220,7 +229,7 @@ def _nearest_complete(
         if exclude is not None and exclude.size:
             near = np.abs(lam[:, None] - exclude[None, :]) <= 1e-3 * np.abs(lam)[:, None]
             counted &= ~near.any(axis=1)
-        if np.count_nonzero(counted) >= n_modes or k >= N - 2:
+        if np.count_nonzero(counted) >= n_modes or radius >= max_abs or k >= N - 2:
             return lam[inside], vec[:n, inside]
         k = min(3 * k // 2, N - 2)
 
@@ -235,6 +244,7 @@ def complex_modes(
     solver: Solver = "auto",
     min_abs: float = 0.0,
     full_spectrum: bool = False,
+    max_abs: float = np.inf,
 ) -> Modes:
     """Eigenvalues and displacement shapes, sorted by natural frequency |λ|.
 
@@ -257,6 +267,9 @@ def complex_modes(
         count of the sparse path.
     full_spectrum : bool, default False
         The caller's verdict needs every eigenvalue (see `eigen_path`).
+    max_abs : float, default inf
+        The sparse path may stop once every eigenvalue below this modulus, rad/s, is
+        found (a listing capped at a frequency), even with fewer than ``n_modes``.
 
     Returns
     -------
@@ -275,7 +288,7 @@ def complex_modes(
         lam, vec = _dense_eig(M, D, K)
     else:
         A, B, g = _pencil(sp.csc_matrix(M), sp.csc_matrix(D), sp.csc_matrix(K))
-        lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g)
+        lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g, max_abs=max_abs)
     finite = np.isfinite(lam)
     lam, vec = lam[finite], vec[:, finite]
     keep = _upper_half(lam)
@@ -625,6 +638,7 @@ def _closed_loop_modes(
     solver: Solver = "auto",
     min_abs: float = 0.0,
     full_spectrum: bool = True,
+    max_abs: float = np.inf,
 ) -> tuple[Modes, NDArray]:
     """Eigen-solution of the closed loop; also flags eigenvalues of the electronics."""
     n = cl.n_dof
@@ -643,7 +657,7 @@ def _closed_loop_modes(
         vec = vec[:n]
     else:
         A, B, g = _closed_loop_pencil(cl, speed_rad_s)
-        lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g, exclude=own)
+        lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g, own, max_abs)
     keep = _upper_half(lam)
     lam_k, vec_k = lam[keep], vec[:, keep]
     order = np.argsort(np.abs(lam_k), kind="stable")
@@ -673,11 +687,12 @@ def modes_at_speed(
     n_free = _free_axial_torsional(K)
     scale = _frequency_scale(M, K)
     rigid = _rigid_tol(scale)
+    cap = np.inf if max_frequency_hz is None else 2 * np.pi * max_frequency_hz
 
     def solve(om: float) -> Modes:
         if closed_loop is None:
-            return complex_modes(M, C, G, K, om, n_modes, solver, rigid, full_spectrum)
-        md, elec = _closed_loop_modes(closed_loop, om, n_modes, solver, rigid, full_spectrum)
+            return complex_modes(M, C, G, K, om, n_modes, solver, rigid, full_spectrum, cap)
+        md, elec = _closed_loop_modes(closed_loop, om, n_modes, solver, rigid, full_spectrum, cap)
         # electronics eigenvalues are not rotor modes: drop them from the list
         keep = ~elec
         extra = float(np.max(md.eigenvalues.real[elec], initial=-np.inf))
