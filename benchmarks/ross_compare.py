@@ -200,7 +200,11 @@ class AmboptCase:
         return dt, self._summary(system, out)
 
     def _modal(self, system: Any) -> dict[str, Any]:
-        return {"modal": ambopt.modal_analysis(system, SPEED_RPM, n_modes=N_MODES)}
+        # the 12 modes asked for, as ROSS computes them; ambopt's default (full_spectrum)
+        # also solves every eigenvalue for the stability verdict while that is cheap
+        return {
+            "modal": ambopt.modal_analysis(system, SPEED_RPM, n_modes=N_MODES, full_spectrum=False)
+        }
 
     def _campbell(self, system: Any) -> dict[str, Any]:
         return {"campbell": ambopt.campbell(system, self.campbell_rpm, n_modes=N_MODES)}
