@@ -3,7 +3,8 @@
 For the Friswell 5.9.1 rotor refined to 6 … 192 elements (84 … 2316 states) and for
 k = 24, 36 and 48 eigenvalues, the dense and the sparse solves are timed side by side with
 one BLAS thread (best of three), beside what ``analysis.modal``'s cost model
-(``DENSE_COST_S``, ``SPARSE_COST_S``) predicts and the path ``eigen_path`` takes.  The
+(``dense_cost``, which splits the decoupled lateral, axial and torsional DOFs, and
+``SPARSE_COST_S``) predicts and the path ``eigen_path`` takes.  The
 model's constants come from this table; rerun it on another machine to see whether the
 choice still holds there.  Last, a 51-speed Campbell diagram at each size.
 
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import ambopt
-from ambopt.analysis.modal import DENSE_COST_S, SPARSE_COST_S, complex_modes, eigen_path
+from ambopt.analysis.modal import SPARSE_COST_S, complex_modes, dense_cost, eigen_path
 from ambopt.threads import one_blas_thread
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
@@ -57,9 +58,9 @@ def main() -> None:
             for k in (24, 36, 48):
                 n_modes = (k - 12) // 2
                 t_s, _ = _best(lambda m=mats, q=n_modes: complex_modes(*m, q, "sparse", 1e-3))
-                pd = DENSE_COST_S[0] + DENSE_COST_S[1] * N**3
-                ps = SPARSE_COST_S[0] + SPARSE_COST_S[1] * k + SPARSE_COST_S[2] * N
-                choice = eigen_path(N, k)
+                pd = dense_cost(s.n_dof, (s.M, s.C + om * s.G, s.K))
+                ps = SPARSE_COST_S[0] + SPARSE_COST_S[1] * k * N
+                choice = eigen_path(N, k, dense_s=pd)
                 faster = "dense" if t_d < t_s else "sparse"
                 print(f"{ne:8d} {N:6d} {k:3d} {t_d:9.4f} {pd:8.4f} {t_s:9.4f} {ps:8.4f} "
                       f"{choice:>6} {faster:>6}")  # fmt: skip

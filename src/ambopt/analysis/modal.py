@@ -46,21 +46,36 @@ REAL_TOL = 1e-7
 
 Solver = Literal["auto", "dense", "sparse"]
 
-# The eigen path's cost model, measured by benchmarks/modal.py with one BLAS thread on a
-# 2-core x86-64 machine (Friswell 5.9.1 rotor, 84 to 1164 states): LAPACK's dense
-# eigensolver takes about 1 ms + 1.0e-9 N³ s for N states; ARPACK in shift-invert mode
-# (one sparse LU, then Arnoldi with 3k + 1 vectors) about 3 ms + 0.35 ms per eigenvalue
-# + 10 µs per state.  The cheaper prediction wins.
-DENSE_COST_S = (1e-3, 1.0e-9)
-SPARSE_COST_S = (3e-3, 3.5e-4, 1e-5)
+# The eigen path's cost model, fitted to benchmarks/modal.py with one BLAS thread on a
+# 2-core x86-64 machine (Friswell 5.9.1 rotor, 84 to 2316 states, and random matrices
+# for the dense path): LAPACK's dense eigensolver with vectors takes about
+# 0.5 ms + 1.5e-7 N² + 1.0e-9 N³ s for N states (the N² term is the small sizes'
+# overhead); ARPACK in shift-invert mode (one sparse LU, then Arnoldi with 3k + 1
+# vectors) about 4.6 ms + 0.7 µs k N.  The cheaper prediction wins.
+DENSE_COST_S = (5e-4, 1.5e-7, 1.0e-9)
+SPARSE_COST_S = (4.6e-3, 7e-7)
+
+
+def _dense_seconds(n_states: float) -> float:
+    a, b, c = DENSE_COST_S
+    return a + b * n_states**2 + c * n_states**3
+
+
 # A stability verdict needs every eigenvalue (a closed loop's electronics can drive a high
 # bending mode unstable through their phase lag; cross-coupled bearing coefficients can
 # destabilize any mode they touch): under "auto" a modal analysis is solved densely while
-# that is predicted to take at most this long, s (about 460 states).
+# that is predicted to take at most this long, s (about 420 coupled states; 600 when the
+# axial and torsional DOFs split off, see `_dof_groups`).
 FULL_SPECTRUM_BUDGET_S = 0.1
 
 
-def eigen_path(n_states: int, k: int, solver: Solver = "auto", full_spectrum: bool = False) -> str:
+def eigen_path(
+    n_states: int,
+    k: int,
+    solver: Solver = "auto",
+    full_spectrum: bool = False,
+    dense_s: float | None = None,
+) -> str:
     """Dense or sparse eigen-solution, by the modes asked for and the size.
 
     Parameters
@@ -75,6 +90,9 @@ def eigen_path(n_states: int, k: int, solver: Solver = "auto", full_spectrum: bo
     full_spectrum : bool, default False
         The caller needs every eigenvalue (a stability verdict): under "auto", dense
         while its predicted time is within ``FULL_SPECTRUM_BUDGET_S``.
+    dense_s : float, optional
+        Predicted time of the dense path, s (`dense_cost`, which knows the decoupled
+        groups); default: one N-state solve.
 
     Returns
     -------
@@ -85,11 +103,11 @@ def eigen_path(n_states: int, k: int, solver: Solver = "auto", full_spectrum: bo
         return solver
     if k >= n_states - 2:
         return "dense"
-    dense = DENSE_COST_S[0] + DENSE_COST_S[1] * float(n_states) ** 3
+    dense = _dense_seconds(float(n_states)) if dense_s is None else dense_s
     if full_spectrum and dense <= FULL_SPECTRUM_BUDGET_S:
         return "dense"
-    a, b, c = SPARSE_COST_S
-    return "sparse" if a + b * k + c * n_states < dense else "dense"
+    a, d = SPARSE_COST_S
+    return "sparse" if a + d * k * n_states < dense else "dense"
 
 
 def rpm_to_rad_s(rpm: float) -> float:
@@ -119,9 +137,9 @@ class Modes:
     extra_max_real: float = -np.inf  # eigenvalues not listed but judged (electronics)
 
 
-def _dense_eig(M, D, K) -> tuple[NDArray, NDArray]:
+def _dense_eig(M, D, K, g: float | None = None) -> tuple[NDArray, NDArray]:
     n = M.shape[0]
-    g = _velocity_scale(M, K)
+    g = _velocity_scale(M, K) if g is None else g
     Md, Dd, Kd = (np.asarray(a.toarray() if sp.issparse(a) else a, dtype=float) for a in (M, D, K))
     # Standard form of x = [q, q̇/γ] with M⁻¹ when M is well conditioned; generalized
     # otherwise.  The velocity scaling makes the lowest eigenvalues of the shipped rotors
@@ -137,6 +155,71 @@ def _dense_eig(M, D, K) -> tuple[NDArray, NDArray]:
         B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), Md]])
         lam, vec = sla.eig(A, B)
     return lam, vec[:n]
+
+
+# DOF kinds of a 6-DOF node (axial, y, z, torsion, θy, θz): 0 lateral, 1 axial, 2 torsion
+_KIND_OF_DOF = np.array([1, 0, 0, 2, 0, 0])
+
+
+def _dof_groups(n: int, mats: tuple) -> list[NDArray] | None:
+    """The lateral, axial and torsional DOFs, when no matrix of ``mats`` couples them.
+
+    A straight beam's bending, axial and torsional motions decouple, and radial bearings
+    and gyroscopic moments act on the lateral DOFs only; then the eigenproblem splits into
+    three smaller ones (the lateral one has 2/3 of the DOFs: about 3.4× less dense work).
+    None when some entry couples two kinds (or the DOFs are not 6 per node).
+    """
+    if n % 6 or n < 6:
+        return None
+    label = np.tile(_KIND_OF_DOF, n // 6)
+    for A in mats:
+        c = sp.coo_matrix(A)
+        if np.any((label[c.row] != label[c.col]) & (c.data != 0)):
+            return None
+    return [np.flatnonzero(label == k) for k in (0, 1, 2)]
+
+
+def _dense_eig_split(M, D, K) -> tuple[NDArray, NDArray]:
+    """`_dense_eig` per decoupled DOF group (`_dof_groups`), shapes on every DOF."""
+    n = M.shape[0]
+    groups = _dof_groups(n, (M, D, K))
+    if groups is None:
+        return _dense_eig(M, D, K)
+    g = _velocity_scale(M, K)
+    dense = [np.asarray(a.toarray() if sp.issparse(a) else a, dtype=float) for a in (M, D, K)]
+    lams, vecs = [], []
+    for idx in groups:
+        ix = np.ix_(idx, idx)
+        lam, v = _dense_eig(*(a[ix] for a in dense), g)
+        V = np.zeros((n, lam.size), dtype=complex)
+        V[idx] = v
+        lams.append(lam)
+        vecs.append(V)
+    return np.concatenate(lams), np.hstack(vecs)
+
+
+def dense_cost(n_dof: int, mats: tuple, n_extra: int = 0) -> float:
+    """Predicted time of the dense path, s (``DENSE_COST_S`` per decoupled group).
+
+    Parameters
+    ----------
+    n_dof : int
+        Mechanical DOFs n.
+    mats : tuple of matrices
+        M, D, K (and any other n × n matrix that may couple DOF kinds).
+    n_extra : int, default 0
+        States beyond 2n (electronics, support), all in the lateral group.
+
+    Returns
+    -------
+    float
+        The sum of ``DENSE_COST_S``'s prediction over the groups' state counts N_g.
+    """
+    groups = _dof_groups(n_dof, mats)
+    sizes = [2 * n_dof + n_extra] if groups is None else [2 * g.size for g in groups]
+    if groups is not None:
+        sizes[0] += n_extra
+    return float(sum(_dense_seconds(float(z)) for z in sizes))
 
 
 def _velocity_scale(M: Any, K: Any) -> float:
@@ -282,10 +365,11 @@ def complex_modes(
     n = M.shape[0]
     path = "dense"
     if n_modes is not None:
-        path = eigen_path(2 * n, 2 * n_modes + 12, solver, full_spectrum)
+        cost = dense_cost(n, (M, D, K))
+        path = eigen_path(2 * n, 2 * n_modes + 12, solver, full_spectrum, cost)
     complete = path == "dense"
     if complete:
-        lam, vec = _dense_eig(M, D, K)
+        lam, vec = _dense_eig_split(M, D, K)
     else:
         A, B, g = _pencil(sp.csc_matrix(M), sp.csc_matrix(D), sp.csc_matrix(K))
         lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g, max_abs=max_abs)
@@ -631,6 +715,25 @@ def _closed_loop_pencil(cl: ClosedLoop, speed_rad_s: float) -> tuple[Any, Any, f
     return A, B, g
 
 
+def _state_groups(cl: ClosedLoop, mats: tuple) -> list[NDArray]:
+    """State index sets of the closed loop's decoupled groups: the lateral DOFs with their
+    rates and every electronics and support state, then the axial and the torsional DOFs
+    with their rates; one group of all states when the DOF kinds couple (the loop reads
+    and acts on lateral DOFs only, which is checked)."""
+    n, N = cl.n_dof, cl.n_states
+    cp = cl.coupling
+    groups = _dof_groups(n, mats)
+    if groups is not None and cp.A_wq.size:
+        reads = np.flatnonzero(np.any(cp.A_wq != 0, axis=0) | np.any(cp.P != 0, axis=1))
+        if np.any(np.tile(_KIND_OF_DOF, n // 6)[reads] != 0):
+            groups = None
+    if groups is None:
+        return [np.arange(N)]
+    lat, ax, tor = groups
+    return [np.concatenate([lat, n + lat, np.arange(2 * n, N)]),
+            np.concatenate([ax, n + ax]), np.concatenate([tor, n + tor])]  # fmt: skip
+
+
 def _closed_loop_modes(
     cl: ClosedLoop,
     speed_rad_s: float,
@@ -645,16 +748,27 @@ def _closed_loop_modes(
     sub = slice(2 * n, cl.n_states)
     A_full = cl.A(speed_rad_s)
     own = np.linalg.eigvals(A_full[sub, sub]) if cl.n_states > 2 * n else np.zeros(0)
+    sys_ = cl.system
+    mats = (sys_.M, sys_.C + speed_rad_s * sys_.G, sys_.K, cl.coupling.P @ cl.coupling.F_q)
+    groups = _state_groups(cl, mats)
     path = "dense"
     if n_modes is not None:
-        path = eigen_path(cl.n_states, 2 * n_modes + 12, solver, full_spectrum)
+        cost = dense_cost(n, mats, cl.n_states - 2 * n)
+        path = eigen_path(cl.n_states, 2 * n_modes + 12, solver, full_spectrum, cost)
     if path == "dense":
-        # the similarity x = [q, q̇/γ, w] (see `_dense_eig`)
-        g = _velocity_scale(cl.system.M, cl.system.K)
+        # the similarity x = [q, q̇/γ, w] (see `_dense_eig`), per decoupled group
+        g = _velocity_scale(sys_.M, sys_.K)
         scale = np.ones(cl.n_states)
         scale[n : 2 * n] = g
-        lam, vec = sla.eig(A_full * scale[None, :] / scale[:, None])
-        vec = vec[:n]
+        As = A_full * scale[None, :] / scale[:, None]
+        lams, vecs = [], []
+        for idx in groups:
+            lam_g, v = sla.eig(As[np.ix_(idx, idx)])
+            V = np.zeros((cl.n_states, lam_g.size), dtype=complex)
+            V[idx] = v
+            lams.append(lam_g)
+            vecs.append(V[:n])
+        lam, vec = np.concatenate(lams), np.hstack(vecs)
     else:
         A, B, g = _closed_loop_pencil(cl, speed_rad_s)
         lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g, own, max_abs)
