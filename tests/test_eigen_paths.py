@@ -76,8 +76,8 @@ def test_dense_and_sparse_paths_agree_and_match_newton(name, rpm, loop):
     np.testing.assert_allclose(sparse.eigenvalues, dense.eigenvalues, rtol=1e-8)
     T = _T(system, cl if loop else None, rpm * np.pi / 30)
     ref = np.array([_newton(T, lam) for lam in dense.eigenvalues])
-    # each path against Newton: at most 1.2e-10 measured (dense, with the velocity
-    # scaling; 2e-8 without it), so 1e-9 leaves an 8x margin
+    # each path against Newton: at most 1.4e-10 measured (dense, with the velocity
+    # scaling; 2e-8 without it), so 1e-9 leaves a 7x margin
     np.testing.assert_allclose(dense.eigenvalues, ref, rtol=1e-9)
     np.testing.assert_allclose(sparse.eigenvalues, ref, rtol=1e-9)
 
