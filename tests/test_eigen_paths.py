@@ -187,3 +187,23 @@ def test_sparse_path_capped_by_frequency_lists_the_modes_below_it():
     assert 0 < dense.eigenvalues.size < 30
     assert np.all(dense.natural_frequencies_hz <= 300.0)
     np.testing.assert_allclose(sparse.eigenvalues, dense.eigenvalues, rtol=1e-8)
+
+
+def test_two_bearing_loops_keep_the_band_narrow():
+    # each channel's electronics read its own sensor and drive its own actuator: the loop
+    # block adds no diagonals beyond the beam's 11 (one bearing's actuator is not
+    # coupled to the other's sensor)
+    system = _system("heavy_rotor_hemb")
+    h = HarmonicSolver(system, build_closed_loop(system))
+    assert h.banded and (h.lower, h.upper) == (11, 11)
+
+
+def test_sparse_path_asked_for_nearly_every_mode():
+    # k grows to N - 2, where ARPACK needs ncv = N: it must not fail, and the list is
+    # the dense one's
+    system = _system("homb_opt_base")
+    kw = dict(n_modes=100, max_frequency_hz=1e7)
+    sparse = ambopt.modal_analysis(system, 3600.0, solver="sparse", **kw)
+    dense = ambopt.modal_analysis(system, 3600.0, solver="dense", **kw)
+    assert sparse.eigenvalues.size == dense.eigenvalues.size == 100
+    np.testing.assert_allclose(sparse.eigenvalues, dense.eigenvalues, rtol=1e-8)

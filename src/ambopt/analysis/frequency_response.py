@@ -86,24 +86,51 @@ class HarmonicSolver:
         self._rows = np.flatnonzero(np.any(cp.P != 0, axis=1))
         read = np.any(cp.F_q != 0, axis=0) | np.any(cp.A_wq != 0, axis=0)
         self._cols = np.flatnonzero(read)
-        r = np.concatenate([m.row for m in mats] + [np.repeat(self._rows, self._cols.size)])
-        c = np.concatenate([m.col for m in mats] + [np.tile(self._cols, self._rows.size)])
+        # its structural nonzeros: channel forces reach a read DOF directly (F_q) or
+        # through the electronics and support states connected to it (the closure of
+        # A_ww's pattern), so decentralized loops at two bearings do not widen the band
+        # by coupling one bearing's actuator to the other's sensor
+        pat_h = cp.F_q[:, self._cols] != 0
+        if cp.n_w:
+            reach = (cp.A_ww != 0) | np.eye(cp.n_w, dtype=bool)
+            while True:
+                nxt = (reach.astype(int) @ reach.astype(int)) > 0
+                if np.array_equal(nxt, reach):
+                    break
+                reach = nxt
+            via = (cp.F_w != 0).astype(int) @ reach.astype(int) @ (cp.A_wq[:, self._cols] != 0)
+            pat_h |= via > 0
+        block_pat = ((cp.P[self._rows] != 0).astype(int) @ pat_h.astype(int)) > 0
+        bi, bj = np.nonzero(block_pat)
+        self._block_at = (bi, bj)
+        br, bc = self._rows[bi], self._cols[bj]
+        r = np.concatenate([m.row for m in mats] + [br])
+        c = np.concatenate([m.col for m in mats] + [bc])
         self.lower = int(max(np.max(r - c, initial=0), 0))
         self.upper = int(max(np.max(c - r, initial=0), 0))
         narrow = (self.lower + self.upper + 1) <= max(_MAX_BAND_FRACTION * n, 12)
         self.banded = method == "banded" or (method == "auto" and narrow)
         if self.banded:
             self._bands = [_band(m, self.lower, self.upper, n) for m in mats]
-            self._block_index = (
-                self.lower + self.upper + self._rows[:, None] - self._cols[None, :],
-                np.broadcast_to(self._cols[None, :], (self._rows.size, self._cols.size)),
-            )
+            self._block_index = (self.lower + self.upper + br - bc, bc)
         else:
             self._mats = [m.toarray() for m in mats]
-            self._ix = np.ix_(self._rows, self._cols)
+            self._block_index = (br, bc)
+        self._closed_loop = closed_loop
         self._P_rows = cp.P[self._rows]  # (n_rows, m)
         self._Fq_cols = cp.F_q[:, self._cols]
         self._Awq_cols = cp.A_wq[:, self._cols]
+
+    def _state_space(self, w, speed_rad_s, f, e, r, vector) -> NDArray:
+        """(iωI − A(Ω)) X = B u on the closed loop's first-order form (the fallback)."""
+        cl = self._closed_loop
+        rhs = cl.Bf @ f
+        if e is not None:
+            rhs = rhs + cl.Be @ e
+        if r is not None:
+            rhs = rhs + cl.Br @ r
+        X = np.linalg.solve(1j * w * np.eye(cl.n_states) - cl.A(speed_rad_s), rhs)
+        return X[:, 0] if vector else X
 
     def impedance(self, frequency_rad_s: float) -> NDArray:
         """Each channel's force per displacement of the DOFs the loop reads, at iω.
@@ -181,6 +208,11 @@ class HarmonicSolver:
             f_ch += cp.F_r @ r
         if cp.n_w:
             lu = lu_factor(1j * w * np.eye(cp.n_w) - cp.A_ww, check_finite=False)
+            if not np.all(np.isfinite(lu[0])) or np.min(np.abs(np.diag(lu[0]))) == 0.0:
+                # iω is a pole of the electronics or support alone (an integrator at
+                # ω = 0, an undamped support mode): they cannot be eliminated there,
+                # but the whole loop is regular; solve its first-order form instead
+                return self._state_space(w, speed_rad_s, f, e, r, vector)
             Sinv_Awq = lu_solve(lu, self._Awq_cols, check_finite=False)
             H = self._Fq_cols + cp.F_w @ Sinv_Awq
             Sinv_bw = lu_solve(lu, b_w, check_finite=False)
@@ -191,16 +223,17 @@ class HarmonicSolver:
             f += cp.P @ f_ch
         block = self._P_rows @ H  # loop force on the actuator rows per read DOF
         s2, s1 = -w * w, 1j * w
+        vals = block[self._block_at]  # the structural nonzeros of the loop block
         if self.banded:
             bK, bM, bC, bG = self._bands
             ab = bK + s2 * bM + s1 * (bC + speed_rad_s * bG)
-            if block.size:
-                np.subtract.at(ab, self._block_index, block)
+            if vals.size:
+                np.subtract.at(ab, self._block_index, vals)
             _, _, q, info = zgbsv(self.lower, self.upper, ab, f, overwrite_ab=1, overwrite_b=1)
         else:
             K, M, C, G = self._mats
             Z = K + s2 * M + s1 * (C + speed_rad_s * G)
-            Z[self._ix] -= block
+            np.subtract.at(Z, self._block_index, vals)
             _, _, q, info = zgesv(Z, f, overwrite_a=1, overwrite_b=1)
         if info > 0:
             raise np.linalg.LinAlgError(

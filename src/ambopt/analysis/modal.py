@@ -262,7 +262,7 @@ def _shift_invert(A, B, k: int, sigma: float) -> tuple[NDArray, NDArray]:
     # eigenvalue splits a cluster equidistant from σ (a conjugate pair, or the y/z pairs
     # of an isotropic rotor at rest); 3k + 1 vectors never stalled in benchmarks/modal.py.
     v0 = np.random.default_rng(0).standard_normal(N)
-    ncv = min(3 * k + 1, N - 1)
+    ncv = min(3 * k + 1, N)  # ARPACK needs k + 1 < ncv <= N
     theta, vec = spla.eigs(T, k=k, which="LM", v0=v0, tol=1e-12, ncv=ncv)
     return sigma + 1.0 / theta, vec
 
@@ -340,7 +340,7 @@ def complex_modes(
     n_modes : int, optional
         How many of the lowest modes (Im λ > 0, |λ| ≥ ``min_abs``) are asked for; the
         path (`eigen_path`) is chosen by this count and the size.  The sparse path
-        (shift-invert ARPACK about −1 rad/s) returns every eigenvalue up to a radius
+        (shift-invert ARPACK about −0.01 γ) returns every eigenvalue up to a radius
         that holds at least ``n_modes`` modes; the dense one (LAPACK) all of them.
         None: every mode, densely.
     solver : {"auto", "dense", "sparse"}, default "auto"
@@ -753,7 +753,7 @@ def _closed_loop_modes(
     groups = _state_groups(cl, mats)
     path = "dense"
     if n_modes is not None:
-        cost = dense_cost(n, mats, cl.n_states - 2 * n)
+        cost = float(sum(_dense_seconds(float(idx.size)) for idx in groups))
         path = eigen_path(cl.n_states, 2 * n_modes + 12, solver, full_spectrum, cost)
     if path == "dense":
         # the similarity x = [q, q̇/γ, w] (see `_dense_eig`), per decoupled group

@@ -193,11 +193,12 @@ def run_fast_until_steady(
     revolutions, so the unbalance and runout phases carry over; the sensor noise is the
     same sequence as one long run's).  After each window the orbit amplitude a_k of
     every judged node (the largest distance from the window's centre, as
-    `metrics.steady_amplitude`) is compared with the previous window's.  What is left
+    `metrics.steady_amplitude`) is compared with its previous window's.  What is left
     of the transient decays at least as fast as the slowest closed-loop mode, by
     ρ = exp(−σ_min T_w) per window, so the amplitude can still move by at most
     |a_k − a_{k−1}| ρ / (1 − ρ) (a geometric tail).  The run stops when that bound is
-    below ``tolerance`` × a_k for two windows in a row, or at ``t_max``.  Each window
+    below ``tolerance`` × a_k at every judged node for two windows in a row, or at
+    ``t_max``.  Each window
     continues the last one's ETD2 history (its previous inputs), so the windows make
     the same trajectory as one long run.
 
@@ -262,15 +263,19 @@ def run_fast_until_steady(
         parts.append(tuple(a[first:k] for a in (t, d, i, v, f, b, c)))
         if int(status) != K.OK:
             break
-        amp = 0.0
-        for j in cols:  # the window without its start sample (metrics._last_window)
-            yz = d[1:k, j : j + 2]
-            amp = max(amp, float(np.max(np.hypot(*(yz - yz.mean(axis=0)).T))))
-        if prev is not None:
-            calm = calm + 1 if abs(amp - prev) * tail <= tolerance * amp else 0
+        amp = np.array([_orbit_amplitude(d[1:k, j : j + 2]) for j in cols])
+        if prev is not None:  # every judged node against its own last window
+            still = np.abs(amp - prev) * tail > tolerance * amp
+            calm = 0 if np.any(still) else calm + 1
             if calm >= 2:
                 break
         prev = amp
     t, d, i, v, f, b, c = (np.concatenate(p) for p in zip(*parts, strict=True))
     res = make_result(plant, "fast", model, STATUS[int(status)], t, d, i, v, f, b, c, speed, x)
-    return replace(res, wall_time_s=time.perf_counter() - t0, n_steps=len(parts) * n_w)
+    steps = (len(parts) - 1) * n_w + max(len(parts[-1][0]) - (len(parts) == 1), 0) * stride
+    return replace(res, wall_time_s=time.perf_counter() - t0, n_steps=steps)
+
+
+def _orbit_amplitude(yz: NDArray) -> float:
+    """Largest distance of recorded (y, z) samples (rows) from their mean, m."""
+    return float(np.max(np.hypot(*(yz - yz.mean(axis=0)).T))) if yz.shape[0] else 0.0

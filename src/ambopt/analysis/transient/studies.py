@@ -155,6 +155,16 @@ def slowest_decay(plant: TransientPlant, speed_rpm: float) -> float:
     return float(decay.min()) if decay.size else 0.0
 
 
+def _stop_rate(plant: TransientPlant, speed_rpm: float) -> float:
+    """The decay rate the early stop may count on: the slowest one, or 0 (never stop
+    early) when some mode does not decay (a marginal or growing one would break the
+    geometric-tail bound)."""
+    A = plant.A0 + speed_rpm * math.pi / 30 * plant.A1
+    ev = np.linalg.eigvals(A)
+    decay = -ev[np.abs(ev) > 1e-6].real
+    return 0.0 if decay.size == 0 or np.any(decay <= 0) else float(decay.min())
+
+
 def settle_time(plant: TransientPlant, speed_rpm: float) -> float:
     """Time for the slowest closed-loop mode to decay by e⁻⁸.
 
@@ -177,7 +187,8 @@ def settle_time(plant: TransientPlant, speed_rpm: float) -> float:
 
 
 def harmonic_offset(plant: TransientPlant, speed_rpm: float) -> NDArray:
-    """The linear plant's steady unbalance orbit at t = 0, as a state offset.
+    """The linear plant's steady unbalance orbit at t = 0, as a state offset (the
+    unbalance only: configured sensor runouts are not in it).
 
     Solves (iΩI − A(Ω)) X = B_u U for the rotating unbalance forces
     F_y = Re(meΩ² e^{i(Ωt + φ)}), F_z = Re(−i meΩ² e^{i(Ωt + φ)}) and returns Re X: the
@@ -241,7 +252,7 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
             return _run(plant, x_start, t_end, sp, model, tr, dt=ut.time_step_s)
         return run_fast_until_steady(
             plant, x_start, t_end, sp, Flags.of_model(model), ut.time_step_s or tr.time_step_s,
-            tr.record_interval_s, window, nodes, slowest_decay(plant, rpm), ut.steady_tolerance,
+            tr.record_interval_s, window, nodes, _stop_rate(plant, rpm), ut.steady_tolerance,
             tr.sensor_noise_m, tr.seed, model,
         )  # fmt: skip
 
