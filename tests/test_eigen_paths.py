@@ -207,3 +207,20 @@ def test_sparse_path_asked_for_nearly_every_mode():
     dense = ambopt.modal_analysis(system, 3600.0, solver="dense", **kw)
     assert sparse.eigenvalues.size == dense.eigenvalues.size == 100
     np.testing.assert_allclose(sparse.eigenvalues, dense.eigenvalues, rtol=1e-8)
+
+
+def test_mass_solve_banded_and_dense():
+    # M^-1 X by banded Cholesky (a beam's M in node order) and by the dense fallback,
+    # against LAPACK's general solve; an indefinite M must raise
+    from ambopt.system.closed_loop import _mass_solver
+
+    M = _system("homb_rotor").M
+    X = np.random.default_rng(3).standard_normal((M.shape[0], 5))
+    ref = np.linalg.solve(M.toarray(), X)
+    got = _mass_solver(M)(X)
+    assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()  # 1e-15 measured
+    A = np.random.default_rng(4).standard_normal((30, 30))
+    S = A @ A.T + 30 * np.eye(30)  # full band: the dense path
+    np.testing.assert_allclose(_mass_solver(S)(X[:30]), np.linalg.solve(S, X[:30]), rtol=1e-12)
+    with pytest.raises(np.linalg.LinAlgError):
+        _mass_solver(-M)

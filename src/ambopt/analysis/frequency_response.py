@@ -132,25 +132,6 @@ class HarmonicSolver:
         X = np.linalg.solve(1j * w * np.eye(cl.n_states) - cl.A(speed_rad_s), rhs)
         return X[:, 0] if vector else X
 
-    def impedance(self, frequency_rad_s: float) -> NDArray:
-        """Each channel's force per displacement of the DOFs the loop reads, at iω.
-
-        Parameters
-        ----------
-        frequency_rad_s : float
-            Excitation frequency ω, rad/s.
-
-        Returns
-        -------
-        ndarray, shape (m, n_read), complex
-            H(ω) = F_q + F_w (iω I − A_ww)⁻¹ A_wq on the read DOFs, N/m (and N/rad).
-        """
-        cp = self.coupling
-        if cp.n_w == 0:
-            return self._Fq_cols.astype(complex)
-        S = 1j * frequency_rad_s * np.eye(cp.n_w) - cp.A_ww
-        return self._Fq_cols + cp.F_w @ np.linalg.solve(S, self._Awq_cols)
-
     def solve(
         self,
         frequency_rad_s: float,

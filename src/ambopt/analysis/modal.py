@@ -179,10 +179,10 @@ def _dof_groups(n: int, mats: tuple) -> list[NDArray] | None:
     return [np.flatnonzero(label == k) for k in (0, 1, 2)]
 
 
-def _dense_eig_split(M, D, K) -> tuple[NDArray, NDArray]:
-    """`_dense_eig` per decoupled DOF group (`_dof_groups`), shapes on every DOF."""
+def _dense_eig_split(M, D, K, groups: list[NDArray] | None) -> tuple[NDArray, NDArray]:
+    """`_dense_eig` per decoupled DOF group (``groups`` of `_dof_groups`; None: one
+    problem), shapes on every DOF."""
     n = M.shape[0]
-    groups = _dof_groups(n, (M, D, K))
     if groups is None:
         return _dense_eig(M, D, K)
     g = _velocity_scale(M, K)
@@ -215,7 +215,11 @@ def dense_cost(n_dof: int, mats: tuple, n_extra: int = 0) -> float:
     float
         The sum of ``DENSE_COST_S``'s prediction over the groups' state counts N_g.
     """
-    groups = _dof_groups(n_dof, mats)
+    return _split_cost(_dof_groups(n_dof, mats), n_dof, n_extra)
+
+
+def _split_cost(groups: list[NDArray] | None, n_dof: int, n_extra: int = 0) -> float:
+    """`dense_cost` for DOF groups already found (None: one problem)."""
     sizes = [2 * n_dof + n_extra] if groups is None else [2 * g.size for g in groups]
     if groups is not None:
         sizes[0] += n_extra
@@ -363,13 +367,14 @@ def complex_modes(
     """
     D = C + speed_rad_s * G
     n = M.shape[0]
+    groups = _dof_groups(n, (M, D, K))
     path = "dense"
     if n_modes is not None:
-        cost = dense_cost(n, (M, D, K))
+        cost = _split_cost(groups, n)
         path = eigen_path(2 * n, 2 * n_modes + 12, solver, full_spectrum, cost)
     complete = path == "dense"
     if complete:
-        lam, vec = _dense_eig_split(M, D, K)
+        lam, vec = _dense_eig_split(M, D, K, groups)
     else:
         A, B, g = _pencil(sp.csc_matrix(M), sp.csc_matrix(D), sp.csc_matrix(K))
         lam, vec = _nearest_complete(A, B, n, n_modes, min_abs, g, max_abs=max_abs)

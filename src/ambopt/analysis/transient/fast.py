@@ -11,6 +11,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from . import kernels as K
+from .metrics import orbit_amplitude
 from .plant import TransientPlant
 from .state import STATUS, Flags, Speed, TransientResult, make_result
 
@@ -263,7 +264,7 @@ def run_fast_until_steady(
         parts.append(tuple(a[first:k] for a in (t, d, i, v, f, b, c)))
         if int(status) != K.OK:
             break
-        amp = np.array([_orbit_amplitude(d[1:k, j : j + 2]) for j in cols])
+        amp = np.array([orbit_amplitude(d[1:k, j : j + 2].T) for j in cols])
         if prev is not None:  # every judged node against its own last window
             still = np.abs(amp - prev) * tail > tolerance * amp
             calm = 0 if np.any(still) else calm + 1
@@ -274,8 +275,3 @@ def run_fast_until_steady(
     res = make_result(plant, "fast", model, STATUS[int(status)], t, d, i, v, f, b, c, speed, x)
     steps = (len(parts) - 1) * n_w + max(len(parts[-1][0]) - (len(parts) == 1), 0) * stride
     return replace(res, wall_time_s=time.perf_counter() - t0, n_steps=steps)
-
-
-def _orbit_amplitude(yz: NDArray) -> float:
-    """Largest distance of recorded (y, z) samples (rows) from their mean, m."""
-    return float(np.max(np.hypot(*(yz - yz.mean(axis=0)).T))) if yz.shape[0] else 0.0

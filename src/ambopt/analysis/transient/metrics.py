@@ -162,9 +162,25 @@ def steady_amplitude(res: TransientResult, node: int, window_s: float) -> float:
     float
         The amplitude, m.
     """
-    yz = res.node(node)[:, _last_window(res.time_s, window_s)]
-    c = yz.mean(axis=1, keepdims=True)
-    return float(np.max(np.hypot(*(yz - c))))
+    return orbit_amplitude(res.node(node)[:, _last_window(res.time_s, window_s)])
+
+
+def orbit_amplitude(yz: NDArray) -> float:
+    """Largest distance of (y, z) samples from their centre (mean), m.
+
+    Parameters
+    ----------
+    yz : ndarray, shape (2, n_samples)
+        y and z displacements, m.
+
+    Returns
+    -------
+    float
+        The amplitude, m (0 without samples).
+    """
+    if yz.shape[1] == 0:
+        return 0.0
+    return float(np.max(np.hypot(*(yz - yz.mean(axis=1, keepdims=True)))))
 
 
 def _last_window(t: NDArray, window_s: float, offset_s: float = 0.0) -> NDArray:
@@ -216,7 +232,7 @@ def unbalance_metrics(
     for k in bearing_nodes:
         yz = res.node(k)[:, sel_prev]
         if yz.shape[1]:
-            prev.append(float(np.max(np.hypot(*(yz - yz.mean(axis=1, keepdims=True))))))
+            prev.append(orbit_amplitude(yz))
     steady = bool(prev) and all(
         abs(a - p) <= 0.01 * max(a, 1e-30) for a, p in zip(amps, prev, strict=True)
     )

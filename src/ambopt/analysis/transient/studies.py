@@ -148,20 +148,22 @@ def slowest_decay(plant: TransientPlant, speed_rpm: float) -> float:
     float
         min(−Re λ) over the eigenvalues with Re λ < 0 (|λ| > 1e-6), 1/s.
     """
-    A = plant.A0 + speed_rpm * math.pi / 30 * plant.A1
-    ev = np.linalg.eigvals(A)
-    decay = -ev.real[np.abs(ev) > 1e-6]
+    decay = _decay_rates(plant, speed_rpm)
     decay = decay[decay > 0]
     return float(decay.min()) if decay.size else 0.0
+
+
+def _decay_rates(plant: TransientPlant, speed_rpm: float) -> NDArray:
+    """−Re λ of the plant's eigenvalues at a speed, rigid-body zeros (|λ| ≤ 1e-6) left out."""
+    ev = np.linalg.eigvals(plant.A0 + speed_rpm * math.pi / 30 * plant.A1)
+    return -ev[np.abs(ev) > 1e-6].real
 
 
 def _stop_rate(plant: TransientPlant, speed_rpm: float) -> float:
     """The decay rate the early stop may count on: the slowest one, or 0 (never stop
     early) when some mode does not decay (a marginal or growing one would break the
     geometric-tail bound)."""
-    A = plant.A0 + speed_rpm * math.pi / 30 * plant.A1
-    ev = np.linalg.eigvals(A)
-    decay = -ev[np.abs(ev) > 1e-6].real
+    decay = _decay_rates(plant, speed_rpm)
     return 0.0 if decay.size == 0 or np.any(decay <= 0) else float(decay.min())
 
 
