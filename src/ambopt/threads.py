@@ -13,8 +13,26 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from functools import cache
+from typing import Any
 
 __all__ = ["one_blas_thread"]
+
+
+@cache
+def _controller() -> Any:
+    """threadpoolctl's view of the BLAS libraries, found once (None without it).
+
+    Finding the libraries walks the process's loaded objects (about 0.4 ms); both BLAS
+    builds ambopt uses, NumPy's and SciPy's, are loaded before the view is made, so it
+    stays complete for later calls.
+    """
+    try:
+        import scipy.linalg  # noqa: F401 (loads SciPy's BLAS)
+        from threadpoolctl import ThreadpoolController
+    except ImportError:  # pragma: no cover - a declared dependency
+        return None
+    return ThreadpoolController()
 
 
 @contextmanager
@@ -26,10 +44,9 @@ def one_blas_thread() -> Iterator[None]:
     None
         Inside the block the limit holds; it is lifted on leaving it (threadpoolctl).
     """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a declared dependency
+    controller = _controller()
+    if controller is None:  # pragma: no cover - a declared dependency
         yield
         return
-    with threadpool_limits(limits=1, user_api="blas"):
+    with controller.limit(limits=1, user_api="blas"):
         yield

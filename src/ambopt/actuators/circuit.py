@@ -21,6 +21,7 @@ min_s B₂ A_s; beyond that drop the flux stays there (dφ/du = 0).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,6 +36,7 @@ __all__ = [
     "IronSegment",
     "branch_flux",
     "solve_circuit",
+    "solve_circuits",
 ]
 
 REFERENCE = -1  # the node with U = 0
@@ -70,20 +72,32 @@ class Branch:
 
     def h(self, phi: NDArray) -> NDArray:
         """Branch characteristic h(φ) (A): the drop that drives flux φ."""
-        out = self.reluctance * phi
-        for s in self.iron:
-            out = out + s.length * s.curve.h_of_b(phi / s.area)
-        return out
+        return _h(self.reluctance, self.iron, phi)
 
     def dh(self, phi: NDArray) -> NDArray:
         """dh/dφ (1/H)."""
-        out = np.full_like(phi, self.reluctance, dtype=float)
-        for s in self.iron:
-            out = out + s.length / s.area * s.curve.dh_db(phi / s.area)
-        return out
+        return _dh(self.reluctance, self.iron, phi)
 
 
-def branch_flux(branch: Branch, u: NDArray, tol: float = 1e-12) -> tuple[NDArray, NDArray]:
+def _h(reluctance: float | NDArray, iron: tuple[IronSegment, ...], phi: NDArray) -> NDArray:
+    """h(φ) = R φ + Σ L_s H_s(φ / A_s), A, with R (1/H) a scalar or broadcast with φ."""
+    out = reluctance * phi
+    for s in iron:
+        out = out + s.length * s.curve.h_of_b(phi / s.area)
+    return out
+
+
+def _dh(reluctance: float | NDArray, iron: tuple[IronSegment, ...], phi: NDArray) -> NDArray:
+    """dh/dφ, 1/H (R as in `_h`)."""
+    out = np.zeros_like(phi, dtype=float) + reluctance
+    for s in iron:
+        out = out + s.length / s.area * s.curve.dh_db(phi / s.area)
+    return out
+
+
+def branch_flux(
+    branch: Branch, u: NDArray, tol: float = 1e-12, reluctance: NDArray | None = None
+) -> tuple[NDArray, NDArray]:
     """Invert h(φ) = u for a branch: flux φ (Wb) and dφ/du (H), vectorized over u.
 
     Safeguarded Newton on the bracket [0, u/R] ∩ [0, φ_max] (for u > 0; odd in u).
@@ -96,6 +110,9 @@ def branch_flux(branch: Branch, u: NDArray, tol: float = 1e-12) -> tuple[NDArray
         Drop across the branch, U_tail − U_head + mmf, A (ampere-turns); any shape.
     tol : float, default 1e-12
         Relative tolerance on h(φ) − |u|, -.
+    reluctance : ndarray or None, default None
+        Linear reluctance per element of ``u``, 1/H (≥ 0; broadcast with ``u``), in
+        place of the branch's own: one branch at several operating points.
 
     Returns
     -------
@@ -106,37 +123,39 @@ def branch_flux(branch: Branch, u: NDArray, tol: float = 1e-12) -> tuple[NDArray
         saturation caps the flux.
     """
     u = np.asarray(u, dtype=float)
+    R = branch.reluctance if reluctance is None else np.asarray(reluctance, dtype=float)
+    iron = branch.iron
     s = np.sign(u)
     a = np.abs(u)
     fmax = branch.flux_max
-    h_top = np.inf
+    h_top = np.full_like(a, np.inf)
     if np.isfinite(fmax):
         with np.errstate(invalid="ignore"):
-            v = float(branch.h(np.array([fmax]))[0])
-        h_top = v if np.isfinite(v) else np.inf
+            v = _h(R, iron, np.full_like(a, fmax))
+        h_top = np.where(np.isfinite(v), v, np.inf)
     capped = a >= h_top
     hi = np.full_like(a, fmax)
-    if branch.reluctance > 0:
-        hi = np.minimum(hi, a / branch.reluctance)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hi = np.where(R > 0, np.minimum(hi, a / np.where(R > 0, R, 1.0)), hi)
     if not np.all(np.isfinite(hi)):  # pure iron, no flat top: grow a bracket
         guess = np.where(np.isfinite(hi), hi, np.maximum(a, 1e-300) * 1e-6)
         for _ in range(200):
-            short = ~np.isfinite(hi) & (branch.h(guess) < a)
+            short = ~np.isfinite(hi) & (_h(R, iron, guess) < a)
             if not short.any():
                 break
             guess = np.where(short, guess * 4.0, guess)
         hi = np.where(np.isfinite(hi), hi, guess)
     lo = np.zeros_like(a)
-    dh0 = branch.dh(np.zeros_like(a))
+    dh0 = _dh(R, iron, np.zeros_like(a))
     phi = np.clip(a / dh0, lo, hi)
     for _ in range(100):
-        f = branch.h(phi) - a
+        f = _h(R, iron, phi) - a
         conv = np.abs(f) <= tol * np.maximum(a, 1e-300)
         if np.all(conv | capped):
             break
         lo = np.where(f <= 0, phi, lo)
         hi = np.where(f > 0, phi, hi)
-        d = branch.dh(phi)
+        d = _dh(R, iron, phi)
         with np.errstate(divide="ignore", invalid="ignore"):
             new = phi - np.where(np.isfinite(d) & (d > 0), f / d, np.nan)
         bad = ~np.isfinite(new) | (new < lo) | (new > hi)
@@ -147,7 +166,7 @@ def branch_flux(branch: Branch, u: NDArray, tol: float = 1e-12) -> tuple[NDArray
             break
     phi = np.where(capped, fmax if np.isfinite(fmax) else phi, phi)
     with np.errstate(divide="ignore"):
-        dphi = np.where(capped, 0.0, 1.0 / branch.dh(phi))
+        dphi = np.where(capped, 0.0, 1.0 / _dh(R, iron, phi))
     dphi = np.where(np.isfinite(dphi), dphi, 0.0)
     return s * phi, dphi
 
@@ -201,58 +220,139 @@ def solve_circuit(
         If Newton's method does not converge (it should not happen: the problem is
         the minimization of a convex co-energy).
     """
-    branches = tuple(branches)
-    nb = len(branches)
+    return solve_circuits([branches], n_nodes, tol, max_iter)[0]
+
+
+def solve_circuits(
+    circuits: Sequence[tuple[Branch, ...] | list[Branch]],
+    n_nodes: int,
+    tol: float = 1e-11,
+    max_iter: int = 100,
+) -> list[CircuitSolution]:
+    """Solve one network at several operating points together (`solve_circuit` each).
+
+    The circuits share their topology and iron (a branch's nodes and iron segments);
+    their linear reluctances and MMFs differ (a displaced rotor, other currents).  Each
+    point takes its own damped Newton iteration, the same as `solve_circuit` alone; the
+    points are carried as arrays, so a batch costs about what one solve does.
+
+    Parameters
+    ----------
+    circuits : sequence of tuple of Branch
+        The branches at each point, in the same order; nodes as in `solve_circuit`.
+    n_nodes : int
+        Number of non-reference nodes.
+    tol : float, default 1e-11
+        Convergence per point: max |net node flux| ≤ tol · max |φ| (relative, -).
+    max_iter : int, default 100
+        Largest number of Newton iterations.
+
+    Returns
+    -------
+    list of CircuitSolution
+        One per point, in order.
+
+    Raises
+    ------
+    ValueError
+        If the circuits differ in their nodes or iron.
+    RuntimeError
+        If Newton's method does not converge at a point.
+    """
+    sets = [tuple(c) for c in circuits]
+    if not sets:
+        return []
+    ref = sets[0]
+    nb = len(ref)
+    for c in sets[1:]:
+        same = len(c) == nb and all(
+            b.tail == r.tail and b.head == r.head and b.iron == r.iron
+            for b, r in zip(c, ref, strict=True)
+        )
+        if not same:
+            raise ValueError("solve_circuits: the circuits differ in their nodes or iron")
+    m = len(sets)
     D = np.zeros((n_nodes, nb))
-    for j, b in enumerate(branches):
+    for j, b in enumerate(ref):
         if b.tail >= 0:
             D[b.tail, j] += 1.0
         if b.head >= 0:
             D[b.head, j] -= 1.0
-    mmf = np.array([b.mmf for b in branches], dtype=float)
+    R = np.array([[b.reluctance for b in c] for c in sets], dtype=float).reshape(m, nb)
+    mmf = np.array([[b.mmf for b in c] for c in sets], dtype=float).reshape(m, nb)
 
-    def fluxes(U: NDArray) -> tuple[NDArray, NDArray]:
-        u = D.T @ U + mmf
-        phi = np.empty(nb)
-        dphi = np.empty(nb)
-        for j, b in enumerate(branches):
-            p, d = branch_flux(b, np.array([u[j]]))
-            phi[j], dphi[j] = p[0], d[0]
+    def fluxes(U: NDArray, idx: NDArray) -> tuple[NDArray, NDArray]:
+        u = U @ D + mmf[idx]
+        phi = np.empty_like(u)
+        dphi = np.empty_like(u)
+        for j, b in enumerate(ref):
+            phi[:, j], dphi[:, j] = branch_flux(b, u[:, j], reluctance=R[idx, j])
         return phi, dphi
 
-    U = np.zeros(n_nodes)
-    phi, dphi = fluxes(U)
-    it = 0
+    every = np.arange(m)
+    U = np.zeros((m, n_nodes))
+    phi, dphi = fluxes(U, every)
+    its = np.zeros(m, dtype=int)
+    res = np.zeros(m)
     if n_nodes:
-        r = D @ phi
-        for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
-            scale = max(float(np.abs(phi).max()), 1e-300)
-            if np.abs(r).max() <= tol * scale:
+        r = phi @ D.T
+        done = np.zeros(m, dtype=bool)
+        for it in range(1, max_iter + 1):
+            scale = np.maximum(np.abs(phi).max(axis=1), 1e-300)
+            rmax = np.abs(r).max(axis=1)
+            newly = ~done & (rmax <= tol * scale)
+            its[newly] = it
+            done |= newly
+            act = np.flatnonzero(~done)
+            if act.size == 0:
                 break
-            J = (D * dphi) @ D.T
-            J[np.diag_indices(n_nodes)] += 1e-12 * max(float(np.abs(np.diag(J)).max()), 1e-300)
-            step = np.linalg.solve(J, r)
-            norm0 = np.linalg.norm(r)
-            t = 1.0
-            improved = False
+            J = np.einsum("ij,kj,lj->kil", D, dphi[act], D)
+            diag = np.einsum("kii->ki", J)
+            diag += 1e-12 * np.maximum(np.abs(diag).max(axis=1, keepdims=True), 1e-300)
+            step = np.linalg.solve(J, r[act][..., None])[..., 0]
+            norm0 = np.linalg.norm(r[act], axis=1)
+            t = np.ones(act.size)
+            pending = np.ones(act.size, dtype=bool)
+            U_new, phi_new, dphi_new = U[act].copy(), phi[act].copy(), dphi[act].copy()
+            r_new = r[act].copy()
             for _ in range(40):
-                U_new = U - t * step
-                phi_new, dphi_new = fluxes(U_new)
-                r_new = D @ phi_new
-                if np.linalg.norm(r_new) < norm0:
-                    improved = True
+                p = np.flatnonzero(pending)
+                if p.size == 0:
                     break
-                t *= 0.5
-            if not improved:  # stagnation at round-off: accept if it is small
-                if np.abs(r).max() <= 1e-8 * scale:
-                    break
-                raise RuntimeError(f"magnetic circuit stalled (residual {np.abs(r).max():.3g} Wb)")
-            U, phi, dphi, r = U_new, phi_new, dphi_new, r_new
-        else:
-            raise RuntimeError(
-                f"magnetic circuit did not converge (residual {np.abs(r).max():.3g})"
+                Ut = U[act[p]] - t[p, None] * step[p]
+                ph, dph = fluxes(Ut, act[p])
+                rt = ph @ D.T
+                better = np.linalg.norm(rt, axis=1) < norm0[p]
+                q = p[better]
+                U_new[q], phi_new[q], dphi_new[q], r_new[q] = (
+                    Ut[better],
+                    ph[better],
+                    dph[better],
+                    rt[better],
+                )
+                pending[q] = False
+                t[p[~better]] *= 0.5
+            if pending.any():  # stagnation at round-off: accept where it is small
+                stuck = act[pending]
+                small = rmax[stuck] <= 1e-8 * scale[stuck]
+                if not np.all(small):
+                    k = stuck[~small][0]
+                    raise RuntimeError(f"magnetic circuit stalled (residual {rmax[k]:.3g} Wb)")
+                its[stuck] = it
+                done[stuck] = True
+            moved = act[~pending]
+            keep = ~pending
+            U[moved], phi[moved], dphi[moved], r[moved] = (
+                U_new[keep],
+                phi_new[keep],
+                dphi_new[keep],
+                r_new[keep],
             )
-        res = float(np.abs(r).max())
-    else:
-        res = 0.0
-    return CircuitSolution(phi, U, res, it, branches)
+        else:
+            k = int(np.flatnonzero(~done)[0]) if (~done).any() else -1
+            if k >= 0:
+                raise RuntimeError(
+                    f"magnetic circuit did not converge (residual {np.abs(r[k]).max():.3g})"
+                )
+        res = np.abs(r).max(axis=1)
+    return [CircuitSolution(phi[k], U[k], float(res[k]), int(its[k]), sets[k]) for k in range(m)]

@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .bh import MU0
-from .circuit import GAP_CLOSED_FRACTION, Branch, CircuitSolution, IronSegment, solve_circuit
+from .circuit import GAP_CLOSED_FRACTION, Branch, CircuitSolution, IronSegment, solve_circuits
 from .geometry import Constraint, HomopolarGeometry
 
 __all__ = ["HomopolarAMB", "HomopolarState"]
@@ -133,8 +133,15 @@ class HomopolarAMB:
 
     def state(self, y: float, z: float, i_cy: float, i_cz: float) -> HomopolarState:
         """Solve the circuit at displacement (y, z) m and control currents (A)."""
-        branches, n_nodes = self.circuit(y, z, i_cy, i_cz)
-        sol = solve_circuit(branches, n_nodes)
+        return self.states([(y, z, i_cy, i_cz)])[0]
+
+    def states(self, points: list[tuple[float, float, float, float]]) -> list[HomopolarState]:
+        """`state` at several (y, z, i_cy, i_cz) points (m, m, A, A), solved as one batch."""
+        circuits = [self.circuit(*pt) for pt in points]
+        sols = solve_circuits([c[0] for c in circuits], circuits[0][1]) if circuits else []
+        return [self._state(c[0], sol) for c, sol in zip(circuits, sols, strict=True)]
+
+    def _state(self, branches: tuple[Branch, ...], sol: CircuitSolution) -> HomopolarState:
         phi = sol.flux[:8]
         eff = self.flux_derate * phi
         pole_force = eff**2 / (2 * MU0 * self.gap_area)
@@ -178,18 +185,29 @@ class HomopolarAMB:
         return -kp
 
     # --- linearized circuit (cached: the model is immutable) -------------------------------
+    # central differences: a displacement step of 1e-7 gaps and a current step of 0.1 mA
+    _DY_GAPS, _DI_A = 1e-7, 1e-4
+
+    @cached_property
+    def _probes(self) -> dict[str, HomopolarState]:
+        """The circuit at the centre and at the difference steps of the linearization and
+        the inductance, solved once as one batch: the centre, ±dy, ±di on the y axis."""
+        dy, di = self._DY_GAPS * self.air_gap, self._DI_A
+        pts = {"0": (0.0, 0.0, 0.0, 0.0), "+y": (dy, 0.0, 0.0, 0.0), "-y": (-dy, 0.0, 0.0, 0.0),
+               "+i": (0.0, 0.0, di, 0.0), "-i": (0.0, 0.0, -di, 0.0)}  # fmt: skip
+        return dict(zip(pts, self.states(list(pts.values())), strict=True))
+
     @cached_property
     def _linearization(self) -> tuple[float, float]:
         return self._derivatives()
 
     def _derivatives(self) -> tuple[float, float]:
-        dy = 1e-7 * self.air_gap
-        di = 1e-4
-        fp = self.force(dy, 0.0, 0.0, 0.0)[0]
-        fm = self.force(-dy, 0.0, 0.0, 0.0)[0]
-        gp = self.force(0.0, 0.0, di, 0.0)[0]
-        gm = self.force(0.0, 0.0, -di, 0.0)[0]
-        return (fp - fm) / (2 * dy), (gp - gm) / (2 * di)
+        dy, di = self._DY_GAPS * self.air_gap, self._DI_A
+        s = self._probes
+        return (
+            (s["+y"].force[0] - s["-y"].force[0]) / (2 * dy),
+            (s["+i"].force[0] - s["-i"].force[0]) / (2 * di),
+        )
 
     @property
     def position_stiffness(self) -> float:
@@ -204,7 +222,7 @@ class HomopolarAMB:
     @cached_property
     def bias_flux_density(self) -> float:
         """Gap flux density with the rotor centred and no control current, T."""
-        return float(self.state(0.0, 0.0, 0.0, 0.0).gap_flux_density[0])
+        return float(self._probes["0"].gap_flux_density[0])
 
     @cached_property
     def coil_inductance(self) -> float:
@@ -213,10 +231,8 @@ class HomopolarAMB:
             return self.inductance_override
         if self.inductance_model == "eq40" and self.geometry is not None:
             return self.geometry.eq40_inductance(self.turns)
-        di = 1e-4
-        p = self.state(0.0, 0.0, di, 0.0).pole_flux
-        m = self.state(0.0, 0.0, -di, 0.0).pole_flux
-        return float(self.turns * ((p[0] - m[0]) - (p[2] - m[2])) / (2 * di))
+        p, m = self._probes["+i"].pole_flux, self._probes["-i"].pole_flux
+        return float(self.turns * ((p[0] - m[0]) - (p[2] - m[2])) / (2 * self._DI_A))
 
     @property
     def coil_resistance(self) -> float | None:
