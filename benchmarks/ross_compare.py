@@ -18,7 +18,7 @@ Analyses, each timed in both tools:
 * ``time``: 5000 steps of 1e-4 s at 4000 rpm from rest under the rotating unbalance
   force; three ROSS rows (``run_time_response`` with its default ``lsim`` of the full
   state space, ``method="newmark"``, and Newmark on 48 pseudo-modal coordinates), each
-  against ambopt's linear transient: ``transient.build_plant``, ``reduce_plant`` (the
+  against ambopt's linear transient: ``transient.reduced_plant`` (the plant built in the
   Rayleigh–Ritz basis of lateral modes up to ``transient.max_mode_frequency_hz`` = 10 kHz
   plus static corrections at the unbalance DOFs) and the compiled ETD2 fast path
   (``simulate(..., model="linear", method="fast")``), all three inside the timing.
@@ -73,7 +73,7 @@ import numpy as np
 
 import ambopt
 from ambopt.analysis.harmonic import unbalance_response
-from ambopt.analysis.transient import Speed, build_plant, reduce_plant, simulate
+from ambopt.analysis.transient import Speed, reduced_plant, simulate
 from ambopt.config import SystemConfig
 from ambopt.threads import one_blas_thread
 
@@ -213,13 +213,12 @@ class AmboptCase:
         return {"unbalance": unbalance_response(system, self.response_rpm)}
 
     def _time(self, system: Any) -> dict[str, Any]:
-        full = build_plant(system)
-        plant = reduce_plant(full, system.config.transient.max_mode_frequency_hz)
+        plant = reduced_plant(system, system.config.transient.max_mode_frequency_hz)
         res = simulate(
             plant, np.zeros(plant.n_states), self.n_steps * TIME_STEP_S, Speed.rpm(SPEED_RPM),
             model="linear", method="fast", dt=TIME_STEP_S, record_dt=TIME_STEP_S,
         )  # fmt: skip
-        return {"time": res, "plant": (full, plant)}
+        return {"time": res, "plant": plant}
 
     def _summary(self, system: Any, out: dict[str, Any]) -> dict[str, Any]:
         s: dict[str, Any] = {"n_dof": int(system.n_dof)}
@@ -242,7 +241,7 @@ class AmboptCase:
             s["peak_speed_rpm"] = [float(u.speeds_rpm[j]) for j in np.argmax(amp, axis=1)]
         if "time" in out:
             res = out["time"]
-            full, plant = out["plant"]
+            plant = out["plant"]
             node = self.cfg.unbalances[0].node
             yz = res.node(node)
             r = np.hypot(yz[0], yz[1])
@@ -253,7 +252,7 @@ class AmboptCase:
                 "final_radius_m": float(r[-1]),
                 "n_time_points": int(res.time_s.size),
                 "n_steps": int(res.n_steps),
-                "full_plant_states": int(full.n_states),
+                "full_plant_states": int(2 * system.n_dof + plant.n_states - 2 * plant.n_mech),
                 "reduced_plant_states": int(plant.n_states),
                 "reduced_coordinates": int(plant.n_mech),
             }
@@ -723,8 +722,8 @@ def notes(results: list[Result]) -> list[str]:
             out.append(
                 f"- {r.n_elements} elements: ambopt's transient integrates the reduced plant of "
                 f"{a['reduced_plant_states']} states ({a['reduced_coordinates']} Rayleigh–Ritz "
-                f"coordinates) of the full {a['full_plant_states']}; build_plant and "
-                "reduce_plant are in its time"
+                f"coordinates) of the full {a['full_plant_states']}; reduced_plant "
+                "is in its time"
             )
     for key, what in (
         ("modal", "first 4 natural frequencies at 4000 rpm"),

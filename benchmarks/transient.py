@@ -18,7 +18,7 @@ import numpy as np
 
 import ambopt
 from ambopt.analysis import transient as T
-from ambopt.analysis.transient import build_plant, reduce_plant
+from ambopt.analysis.transient import build_plant, reduced_plant
 
 
 def main() -> None:
@@ -32,9 +32,9 @@ def main() -> None:
     dt_unb = cfg.transient.unbalance.time_step_s or dt_lev
     full = build_plant(system)
     t0 = time.perf_counter()
-    red = reduce_plant(full, 1e4)
+    red = reduced_plant(system, 1e4)  # built in the reduced coordinates, as the fast path
     t_red = time.perf_counter() - t0
-    print(f"plant: {full.n_states} states, reduced {red.n_states} ({t_red * 1e3:.1f} ms)")
+    print(f"plant: {full.n_states} states, reduced {red.n_states} (built in {t_red * 1e3:.1f} ms)")
     fl = T.Flags.of_model(args.model)
     rpm = 3600.0
     xe_r, _ = T.static_equilibrium(red, fl, rpm)

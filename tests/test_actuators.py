@@ -230,6 +230,29 @@ def test_homopolar_flux_conservation():
         assert s.pole_flux[4:].sum() == pytest.approx(s.magnet_flux, rel=1e-10)
 
 
+def test_batched_circuit_solves_equal_single_solves():
+    """solve_circuits carries each point through its own Newton iteration: a batch mixing
+    the centre, a displaced rotor and deep saturation (points that converge after
+    different numbers of iterations) gives each point's single solve to round-off."""
+    from ambopt.actuators.circuit import solve_circuits
+
+    a = table1(iron=True)
+    pts = [(0.0, 0.0, 0.0, 0.0), (1e-4, -2e-4, 3.0, -5.0), (0.0, -3e-4, 0.0, 60.0),
+           (2e-4, 1e-4, -40.0, 25.0)]  # fmt: skip
+    alone = [a.state(*pt) for pt in pts]
+    together = a.states(pts)
+    its = {s.solution.iterations for s in alone}
+    assert len(its) > 1  # the points do need different iteration counts
+    for s1, s2 in zip(alone, together, strict=True):
+        assert s2.solution.iterations == s1.solution.iterations
+        np.testing.assert_allclose(s2.pole_flux, s1.pole_flux, rtol=1e-13, atol=1e-18)
+        np.testing.assert_allclose(s2.force, s1.force, rtol=1e-12, atol=1e-9)
+    # one network only: another topology is refused
+    c0, n0 = a.circuit(0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="differ"):
+        solve_circuits([c0, c0[:-1]], n0)
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     y=st.floats(-3e-4, 3e-4),

@@ -237,8 +237,11 @@ def test_amplifier_limits_hold_and_removing_them_gives_the_linear_run(heavy):
     free = replace(red, voltage_limit=np.full(4, np.inf), current_limit=np.full(4, np.inf))
     r3 = T.run_fast(free, x0, 0.02, sp, T.Flags(False, True, False), 1e-5, 1e-5)
     rl = T.run_fast(red, x0, 0.02, sp, T.Flags.of_model("linear"), 1e-5, 1e-5)
-    np.testing.assert_allclose(r3.displacement, rl.displacement, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(r3.current, rl.current, rtol=0, atol=1e-12)
+    # equal to round-off: the linear run's ETD matrices come from the exponential of a
+    # smaller augmented matrix (only its active inputs), so they differ in the last bits;
+    # over 2000 steps that is 5e-12 of the peak current (measured)
+    for a, b in ((r3.displacement, rl.displacement), (r3.current, rl.current)):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-10 * np.abs(b).max())
 
 
 _TWIN = r"""
@@ -509,3 +512,39 @@ def replace_time(res, t_end):
 
     k = int(np.searchsorted(res.time_s, t_end + 1e-12))
     return replace(res, time_s=res.time_s[:k], displacement=res.displacement[:, :, :k])
+
+
+@pytest.mark.parametrize(
+    ("name", "bearings_on", "support"),
+    [("homb_rotor", True, False), ("heavy_rotor_hemb", True, False),
+     ("heavy_rotor_hemb", True, True), ("homb_rotor", False, False)],
+)  # fmt: skip
+def test_reduced_plant_built_directly_equals_the_projection(name, bearings_on, support):
+    """The plant built in the Rayleigh–Ritz coordinates (ΨᵀKΨ, rows of Ψ, no M⁻¹) is the
+    Galerkin projection P A T of the full plant: every matrix agrees to round-off (1e-12
+    of each matrix's largest entry asked, 2.6e-15 measured; the full plant's M⁻¹ products,
+    which the projection cancels analytically, would allow up to cond(M) ε).  One case adds
+    a flexible support (the § 5.3 eq. 101 pedestal of flexible_support.toml)."""
+    sysm = _system(name, gravity_m_per_s2=9.80665)
+    if support:
+        d = sysm.config.model_dump()
+        d["support"] = {"type": "flexible",
+                        "diagonal": {"num": [1.0], "den": [10.0, 100.0, 7.2e7]}}  # fmt: skip
+        sysm = ambopt.build_system(type(sysm.config).model_validate(d))
+    f = sysm.config.transient.max_mode_frequency_hz
+    ref = reduce_plant(build_plant(sysm, bearings_on=bearings_on), f)
+    new = T.reduced_plant(sysm, f, bearings_on)
+    assert new.n_states == ref.n_states and new.n_mech == ref.n_mech
+    np.testing.assert_array_equal(new.amp_index, ref.amp_index)
+    np.testing.assert_array_equal(new.rec_rows, ref.rec_rows)
+    for field in ("A0", "A1", "B", "Bgyro", "CY", "DY", "static_input", "basis"):
+        a, b = getattr(new, field), getattr(ref, field)
+        if b.size == 0:
+            assert a.shape == b.shape, field
+            continue
+        scale = max(np.abs(b).max(), 1e-300)
+        assert np.abs(a - b).max() <= 1e-12 * scale, (field, np.abs(a - b).max() / scale)
+    # the same initial state from a displacement (Ψᵀ M q with the sparse M)
+    q = np.random.default_rng(0).standard_normal(sysm.n_dof)
+    np.testing.assert_allclose(new.state_of_displacement(q), ref.state_of_displacement(q),
+                               rtol=1e-12, atol=1e-14)  # fmt: skip

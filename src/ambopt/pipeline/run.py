@@ -98,7 +98,8 @@ class Run:
             system = self.system(phase)
             tr = system.config.transient
             method = tr.method if tr is not None else "fast"
-            return plant_for(system, method, closed_loop=self.closed_loop(phase))
+            cl = self.closed_loop(phase) if method != "fast" else None  # fast: its own
+            return plant_for(system, method, closed_loop=cl)
 
         return self._cached(f"plant_{phase}", make)
 

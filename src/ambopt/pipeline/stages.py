@@ -50,11 +50,13 @@ def _build(run: Run) -> None:
 def _stability(run: Run) -> None:
     """Stability and API 617 AF from the eigenvalues of the transient plant's closed loop
     (reduced for the fast path), of both controllers in a two-stage design."""
+    from ..system.closed_loop import has_loops
+
     out = {}
     phases = ("operation", "levitation") if run.two_stage else ("operation",)
     for phase in phases:
         system = run.system(phase)
-        if run.closed_loop(phase) is not None:
+        if has_loops(system):
             out[phase] = reduced_stability(system, run.plant(phase))
         else:  # no loop: the bearings' linear coefficients, the full modal analysis
             from ..analysis.modal import modal_analysis

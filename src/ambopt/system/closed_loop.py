@@ -239,7 +239,13 @@ class LoopCoupling:
 
 @dataclass(frozen=True)
 class ClosedLoop:
-    """The assembled closed loop of a system (see module docstring)."""
+    """The assembled closed loop of a system (see module docstring).
+
+    With a ``basis`` Ψ (``build_closed_loop``'s argument) the mechanical coordinates are
+    the Rayleigh–Ritz coordinates η of q = Ψ η: ``n_dof`` counts them, and ``Bf`` still
+    takes forces on the system's DOFs.  Such a loop is what the transient reduction
+    builds; the modal and harmonic analyses take the full one (``basis`` None).
+    """
 
     system: System
     channels: tuple[Channel, ...]
@@ -257,6 +263,7 @@ class ClosedLoop:
     support_B: NDArray = field(default_factory=lambda: np.zeros((0, 0)))  # stator force → ẋ_g
     support_C: NDArray = field(default_factory=lambda: np.zeros((0, 0)))  # x_g → stator disp.
     coupling: LoopCoupling | None = field(default=None, repr=False)
+    basis: NDArray | None = field(default=None, repr=False)  # Ψ, (system DOFs, n_dof)
 
     @property
     def n_states(self) -> int:
@@ -304,7 +311,9 @@ def _mass_solver(M) -> Callable[[NDArray], NDArray]:
 
 
 def build_closed_loop(
-    system: System, support: tuple[NDArray, NDArray, NDArray] | None = None
+    system: System,
+    support: tuple[NDArray, NDArray, NDArray] | None = None,
+    basis: NDArray | None = None,
 ) -> ClosedLoop:
     """Assemble the closed loop of a system whose AMBs have ``loop`` controls.
 
@@ -321,6 +330,12 @@ def build_closed_loop(
         None: the config's support (rigid unless ``support.type = "flexible"``).
         Shapes ``(n_g, n_g)``, ``(n_g, m)`` and ``(m, n_g)`` for ``m`` channels, with
         C_g (sI − A_g)⁻¹ B_g the compliance in m/N.
+    basis : numpy.ndarray, optional
+        Ψ, shape ``(n_dof, r)``: build the loop in the Rayleigh–Ritz coordinates η of
+        q = Ψ η, from ΨᵀMΨ, ΨᵀKΨ, ΨᵀCΨ, ΨᵀGΨ and the sensor and actuator rows of Ψ.
+        This is the Galerkin projection P A T of the full loop (T = diag(Ψ, Ψ, I),
+        P = diag((ΨᵀMΨ)⁻¹ΨᵀM, (ΨᵀMΨ)⁻¹ΨᵀM, I)), with M⁻¹ never formed: O(n b r) work on
+        the banded matrices instead of O(n² b) for the full loop.
 
     Returns
     -------
@@ -383,21 +398,33 @@ def build_closed_loop(
     )
     ng = Ag.shape[0]
     N = 2 * n + ne + ng
-    K = system.K.toarray()
-    Cd = system.C.toarray()
-    G = system.G.toarray()
-    try:
-        m_solve = _mass_solver(system.M)
-    except np.linalg.LinAlgError:
-        raise ValueError(
-            "the closed loop needs a positive-definite mass matrix: give every node mass and "
-            "rotary inertia (no massless shaft sections, rotary_inertia = true)"
-        ) from None
+    n_sys = n
     Sq = np.zeros((m, n))
     Bq = np.zeros((m, n))
     for a, c in enumerate(channels):
         Sq[a, c.sensor_dof] = 1.0
         Bq[a, c.actuator_dof] = 1.0
+    try:
+        if basis is None:
+            K = system.K.toarray()
+            Cd = system.C.toarray()
+            G = system.G.toarray()
+            m_solve = _mass_solver(system.M)
+        else:
+            Psi = np.asarray(basis, dtype=float)
+            if Psi.ndim != 2 or Psi.shape[0] != n:
+                raise ValueError(f"basis: need shape ({n}, r), got {Psi.shape}")
+            K, Cd, G = (np.asarray(Psi.T @ (X @ Psi)) for X in (system.K, system.C, system.G))
+            cho = sla.cho_factor(np.asarray(Psi.T @ (system.M @ Psi)))
+            m_solve = lambda X: sla.cho_solve(cho, X)  # noqa: E731
+            Sq, Bq = Sq @ Psi, Bq @ Psi
+            n = Psi.shape[1]
+            N = 2 * n + ne + ng
+    except np.linalg.LinAlgError:
+        raise ValueError(
+            "the closed loop needs a positive-definite mass matrix: give every node mass and "
+            "rotary inertia (no massless shaft sections, rotary_inertia = true)"
+        ) from None
     ki = np.array([c.current_stiffness for c in channels])
     kd = np.array([c.destabilizing_stiffness for c in channels])
     iq, iv = slice(0, n), slice(n, 2 * n)
@@ -442,8 +469,8 @@ def build_closed_loop(
         A0[ig, :] += -Bg @ Ftot_x
         Be[ig] = -Bg @ Fe
         Br[ig] = -Bg @ Fr
-    Bf = np.zeros((N, n))
-    Bf[iv] = m_solve(np.eye(n))
+    Bf = np.zeros((N, n_sys))
+    Bf[iv] = m_solve(np.eye(n) if basis is None else Psi.T)
     outputs: dict[str, tuple[NDArray, NDArray, NDArray]] = {}
     if m:
         for name, (Cx, Du, De) in ch.out.items():
@@ -490,4 +517,5 @@ def build_closed_loop(
         Bg,
         Cg,
         coupling,
+        None if basis is None else Psi,
     )

@@ -37,7 +37,7 @@ from .fast import etd_matrices, run_fast, run_fast_until_steady
 from .inputs import py_inputs
 from .metrics import flux_at_max_current, levitation_metrics, steady_amplitude, unbalance_metrics
 from .plant import CircuitTable, TransientPlant, build_plant, circuit_table
-from .reduction import reduce_plant, reduction_basis
+from .reduction import force_dofs, reduce_plant, reduced_plant, reduction_basis
 from .reference import run_reference
 from .state import STATUS, Flags, Speed, TransientResult
 from .studies import (
@@ -64,6 +64,7 @@ __all__ = [
     "circuit_table",
     "etd_matrices",
     "flux_at_max_current",
+    "force_dofs",
     "harmonic_offset",
     "levitation",
     "levitation_metrics",
@@ -71,6 +72,7 @@ __all__ = [
     "plant_for",
     "py_inputs",
     "reduce_plant",
+    "reduced_plant",
     "reduction_basis",
     "rigid_offset_state",
     "run_fast",

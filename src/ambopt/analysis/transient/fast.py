@@ -45,6 +45,40 @@ def etd_matrices(A: NDArray, B: NDArray, h: float) -> tuple[NDArray, NDArray, ND
     return E[:n, :n].copy(), E[:n, n : n + nu].copy(), E[:n, n + nu :].copy()
 
 
+def active_inputs(plant: TransientPlant, flags: Flags, gyro_n: int, noise: bool) -> NDArray:
+    """The columns of the input layout (`transient.plant`) that can be nonzero in a run:
+    the actuator force and voltage corrections only with the nonlinear forces and the
+    amplifier limits, the catchers only with contact, the runout only with runout terms
+    or noise; unbalances, the gyroscopic correction of a ramp and the constant always.
+
+    Parameters
+    ----------
+    plant : TransientPlant
+        The plant.
+    flags : Flags
+        The nonlinear elements that act.
+    gyro_n : int
+        Number of gyroscopic-correction inputs (0 at a constant speed).
+    noise : bool
+        Whether sensor noise is added.
+
+    Returns
+    -------
+    ndarray of int64
+        The column indices, ascending.
+    """
+    m, c, u = plant.n_ch, plant.n_catchers, plant.n_unbalances
+    on = np.zeros(3 * m + 2 * c + 2 * u + gyro_n + 1, dtype=bool)
+    on[:m] = flags.forces
+    on[m : 2 * m] = flags.amplifier_limits
+    on[2 * m : 2 * m + 2 * c] = flags.catchers
+    o = 2 * m + 2 * c
+    on[o : o + 2 * u] = True
+    on[o + 2 * u : o + 2 * u + m] = noise or plant.runout[0].size > 0
+    on[o + 2 * u + m :] = True
+    return np.flatnonzero(on).astype(np.int64)
+
+
 def _noise(plant: TransientPlant, n_steps: int, rms: float, seed: int) -> NDArray:
     if rms <= 0.0 or plant.n_ch == 0:
         return np.zeros((0, max(plant.n_ch, 1)))
@@ -134,7 +168,8 @@ def _prepare(plant: TransientPlant, speed: Speed, flags: Flags, h: float, t_end:
         Bu = plant.B
         gyro_n = 0
     A = plant.A0 + om_ref * plant.A1
-    Phi, G1, G2 = etd_matrices(A, Bu, h)
+    active = active_inputs(plant, flags, gyro_n, noise.size > 0)
+    Phi, G1, G2 = etd_matrices(A, Bu[:, active], h)
     m = plant.n_ch
     if plant.circuit is not None:
         circ = plant.circuit.kernel_tuple(plant.kd, plant.ki)
@@ -167,6 +202,7 @@ def _prepare(plant: TransientPlant, speed: Speed, flags: Flags, h: float, t_end:
         gyro_n=gyro_n,
         omega_ref=om_ref,
         switches=flags.switches(),
+        active=active,
     )
     limit = K.CurrentLimit(plant.current_limit, plant.amp_index, plant.amp_gain)
     return Phi, G1, G2, kmodel, limit, nnm

@@ -65,11 +65,12 @@ Switches = namedtuple("Switches", "forces amplifier_limits catchers")
 #: amplifiers, the catchers (clearance m, stiffness N/m, damping N·s/m, friction -,
 #: journal radius m, slip regularization m/s), unbalances (m·e kg·m, phase rad), the
 #: speed law, runout, noise samples (step × channel, m), the velocity coordinates the
-#: speed ramp's gyroscopic correction reads, the reference speed (rad/s) and the switches
+#: speed ramp's gyroscopic correction reads, the reference speed (rad/s), the switches
+#: and the input columns that can be nonzero (``active``: G₁ and G₂ hold only these)
 Model = namedtuple(
     "Model",
     "CY DY n_channels n_catchers n_unbalances circuit amplifiers catchers unbalance speed "
-    "runout noise gyro_lo gyro_n omega_ref switches",
+    "runout noise gyro_lo gyro_n omega_ref switches active",
 )
 #: what ``inputs`` writes in place: outputs Y, runout r, node potentials U, branch fluxes
 #: and slopes, forces (N), voltages (V), gap flux densities (T), catcher forces and
@@ -338,6 +339,25 @@ def _gemv(A, x, out, accumulate):
 
 
 @_jit
+def n_inputs(model):
+    """Length of the input layout: ΔF, ΔV/L (m each), catchers (2 n_c), unbalances
+    (2 n_u), runout (m), the gyroscopic correction (n_v, ramps), constant (1)."""
+    m = model.n_channels
+    return 3 * m + 2 * model.n_catchers + 2 * model.n_unbalances + model.gyro_n + 1
+
+
+@_jit_reassoc
+def _gemv_cols(A, x, cols, out):
+    """out += A x[cols] for a C-contiguous A with one column per entry of cols."""
+    m, n = A.shape
+    for i in range(m):
+        acc = 0.0
+        for j in range(n):
+            acc += A[i, j] * x[cols[j]]
+        out[i] += acc
+
+
+@_jit
 def inputs(t, step, x, u, model, scratch, need_flux):
     """Evaluate the correction inputs u at (t, x) and the diagnostics; returns a status.
 
@@ -463,6 +483,10 @@ def inputs(t, step, x, u, model, scratch, need_flux):
 def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_nodes_max, u_start):
     """Integrate n_steps of ETD2 from x0 at t0; record every ``stride`` steps.
 
+    ``G1`` and ``G2`` hold the columns ``model.active`` of the input layout only: the
+    inputs that can be nonzero in this run (an input the run switches off contributes
+    an exact zero, so leaving it out changes nothing but the work).
+
     ``model``: the ``Model`` of ``inputs``; ``limit``: the channels' ``CurrentLimit``
     (applied after each step when the amplifier limits are on); ``rec_rows``: the rows of
     Y recorded as displacements; ``n_nodes_max``: the largest free-node count of a
@@ -474,7 +498,8 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
     densities, catcher forces/torques, final state, inputs of the step before the end).
     """
     n = x0.shape[0]
-    nu = G1.shape[1]
+    nu = n_inputs(model)
+    act = model.active
     nch, ncat = model.n_channels, model.n_catchers
     nbear = model.circuit.bnodes.shape[0]
     nbr = model.circuit.tail.shape[0]
@@ -530,8 +555,8 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
         for j in range(nu):
             du[j] = u[j] - u_prev[j]
         _gemv(Phi, x, xn, False)
-        _gemv(G1, u, xn, True)
-        _gemv(G2, du, xn, True)
+        _gemv_cols(G1, u, act, xn)
+        _gemv_cols(G2, du, act, xn)
         if model.switches.amplifier_limits:
             isat, amp_idx, amp_c = limit.limit, limit.index, limit.gain
             for a in range(nch):

@@ -345,8 +345,9 @@ def build_plant(
     bearings_on: bool = True,
     closed_loop: ClosedLoop | None = None,
     runout: bool | None = None,
+    basis: NDArray | None = None,
 ) -> TransientPlant:
-    """Full-order transient plant of a system.
+    """Transient plant of a system, in full or Rayleigh–Ritz coordinates.
 
     Parameters
     ----------
@@ -359,6 +360,11 @@ def build_plant(
         Its closed loop, if already built (None: built here).
     runout : bool or None
         Add the configured sensor runouts (None: ``transient.include_runout``).
+    basis : ndarray or None
+        Ψ, shape (n_dof, r), M-orthonormal: the plant in the coordinates of q = Ψ η
+        (``reduction_basis``), from the closed loop built in them (``build_closed_loop``),
+        equal to the projection P A T of the full plant (module docstring) without
+        forming it.  None: the full plant.  A reduced ``closed_loop`` brings its own.
 
     Returns
     -------
@@ -368,10 +374,21 @@ def build_plant(
     """
     cfg = system.config
     mech = system if bearings_on else _mechanical_only(system)
-    cl = closed_loop if (closed_loop is not None and bearings_on) else build_closed_loop(mech)
-    n = mech.n_dof
+    if closed_loop is not None and closed_loop.basis is not None:
+        if not bearings_on:
+            raise ValueError("build_plant: a reduced closed loop is one with its bearings on")
+        if basis is not None and basis is not closed_loop.basis:
+            raise ValueError("build_plant: the basis differs from the closed loop's")
+        basis = closed_loop.basis
+    if closed_loop is not None and bearings_on and closed_loop.basis is basis:
+        cl = closed_loop
+    else:
+        cl = build_closed_loop(mech, basis=basis)
+    n = cl.n_dof  # mechanical coordinates: the DOFs, or the reduced ones
     N = cl.n_states
     iv = slice(n, 2 * n)
+    # a system DOF's displacement as a row over the coordinates: e_k, or row k of Ψ
+    Qd = np.eye(mech.n_dof) if basis is None else np.asarray(basis)
     chans = list(cl.channels)
     m = len(chans)
     # nonlinear bearings: both axes of an AMB with loops, consecutive channels
@@ -395,7 +412,7 @@ def build_plant(
 
     Crel = np.zeros((m, N))
     for a, c in enumerate(chans):
-        Crel[a, c.actuator_dof] = 1.0
+        Crel[a, :n] = Qd[c.actuator_dof]
         if ng:
             Crel[a, ig] = -Cg[a]
     add(Crel)
@@ -407,8 +424,8 @@ def build_plant(
     for cb in cat_cfg:
         Cc = np.zeros((4, N))
         base = 6 * (cb.node - 1)
-        Cc[0, base + 1] = Cc[1, base + 2] = 1.0
-        Cc[2, n + base + 1] = Cc[3, n + base + 2] = 1.0
+        Cc[0, :n], Cc[1, :n] = Qd[base + 1], Qd[base + 2]
+        Cc[2, iv], Cc[3, iv] = Qd[base + 1], Qd[base + 2]
         add(Cc)
     nodes = {b.node for b in cfg.bearings} | {s.node for s in cfg.sensors}
     nodes |= {c.node for c in cat_cfg} | {u.node for u in cfg.unbalances}
@@ -418,8 +435,8 @@ def build_plant(
     rec_nodes = tuple(sorted(nodes)) or (1,)
     Cr = np.zeros((2 * len(rec_nodes), N))
     for j, k in enumerate(rec_nodes):
-        Cr[2 * j, 6 * (k - 1) + 1] = 1.0
-        Cr[2 * j + 1, 6 * (k - 1) + 2] = 1.0
+        Cr[2 * j, :n] = Qd[6 * (k - 1) + 1]
+        Cr[2 * j + 1, :n] = Qd[6 * (k - 1) + 2]
     y0 = sum(r.shape[0] for r in rows)
     add(Cr)
     CY = np.vstack(rows)
@@ -446,9 +463,9 @@ def build_plant(
         cols.append(Bf[:, [base + 1, base + 2]])
     cols.append(cl.Br)
     g = tr.gravity_m_per_s2 if tr is not None else STANDARD_GRAVITY
-    ez = np.zeros(n)
+    ez = np.zeros(mech.n_dof)
     ez[2::6] = 1.0
-    fs = np.zeros(n)
+    fs = np.zeros(mech.n_dof)
     for sl in cfg.static_loads:
         base = 6 * (sl.node - 1)
         fs[base + 1] += sl.force_N[0]
@@ -550,5 +567,6 @@ def build_plant(
         labels=labels,
         circuit=circuit_table(acts) if acts else None,
         static_input=static_input,
-        mass=None,
+        basis=basis,
+        mass=None if basis is None else mech.M,
     )

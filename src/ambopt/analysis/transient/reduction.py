@@ -10,9 +10,9 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ...system.model import System
-from .plant import TransientPlant
+from .plant import TransientPlant, _mechanical_only, build_plant
 
-__all__ = ["reduce_plant", "reduction_basis"]
+__all__ = ["force_dofs", "reduce_plant", "reduced_plant", "reduction_basis"]
 
 
 def reduction_basis(system: System, max_frequency_hz: float, force_dofs: list[int]) -> NDArray:
@@ -67,6 +67,68 @@ def reduction_basis(system: System, max_frequency_hz: float, force_dofs: list[in
     return Psi
 
 
+def force_dofs(system: System, bearings_on: bool = True) -> list[int]:
+    """0-based lateral DOFs where the transient's forces act: the actuators (with the
+    bearings on), catchers, unbalances and static loads; sorted.
+
+    Parameters
+    ----------
+    system : System
+        The system model.
+    bearings_on : bool
+        Whether the AMBs act.
+
+    Returns
+    -------
+    list of int
+        The (y, z) DOFs of those nodes.
+    """
+    cfg = system.config
+    dofs: set[int] = set()
+    groups = [cfg.catchers, cfg.unbalances, cfg.static_loads]
+    if bearings_on:
+        groups.insert(0, cfg.bearings)
+    for group in groups:
+        for item in group:
+            base = 6 * (item.node - 1)
+            dofs |= {base + 1, base + 2}
+    return sorted(dofs)
+
+
+def reduced_plant(
+    system: System,
+    max_frequency_hz: float,
+    bearings_on: bool = True,
+    runout: bool | None = None,
+) -> TransientPlant:
+    """The reduced plant of a system, built in the Rayleigh–Ritz coordinates directly.
+
+    Equal to ``reduce_plant(build_plant(system, ...), max_frequency_hz)`` (the tests
+    compare them), without the full first-order plant: the closed loop is assembled from
+    ΨᵀKΨ, ΨᵀCΨ, ΨᵀGΨ and the rows of Ψ at the sensors and actuators
+    (``build_closed_loop``'s ``basis``), so M⁻¹ and the (2n)² matrices never appear.
+
+    Parameters
+    ----------
+    system : System
+        The system model.
+    max_frequency_hz : float
+        Highest undamped lateral mode kept, Hz.
+    bearings_on : bool
+        False: the AMBs switched off (see ``build_plant``).
+    runout : bool or None
+        As ``build_plant``'s.
+
+    Returns
+    -------
+    TransientPlant
+        The reduced plant.
+    """
+    mech = system if bearings_on else _mechanical_only(system)
+    Psi = reduction_basis(mech, max_frequency_hz, force_dofs(system, bearings_on))
+    return build_plant(system, bearings_on=bearings_on, runout=runout, basis=Psi)
+
+
 def reduce_plant(plant: TransientPlant, max_frequency_hz: float) -> TransientPlant:
     """The plant in the Rayleigh–Ritz coordinates of ``reduction_basis`` (the module
     docstring of ``transient.plant`` gives the projection).
@@ -84,17 +146,7 @@ def reduce_plant(plant: TransientPlant, max_frequency_hz: float) -> TransientPla
         The reduced plant.
     """
     sysm = plant.system
-    cfg = sysm.config
-    dofs: set[int] = set()
-    if plant.bearings_on:
-        for b in cfg.bearings:
-            base = 6 * (b.node - 1)
-            dofs |= {base + 1, base + 2}
-    for group in (cfg.catchers, cfg.unbalances, cfg.static_loads):
-        for item in group:
-            base = 6 * (item.node - 1)
-            dofs |= {base + 1, base + 2}
-    Psi = reduction_basis(sysm, max_frequency_hz, sorted(dofs))
+    Psi = reduction_basis(sysm, max_frequency_hz, force_dofs(sysm, plant.bearings_on))
     n = sysm.n_dof
     r = Psi.shape[1]
     N = plant.n_states

@@ -17,7 +17,7 @@ from .equilibrium import rigid_offset_state, static_equilibrium
 from .fast import run_fast_until_steady
 from .metrics import levitation_metrics, unbalance_metrics
 from .plant import TransientPlant, build_plant
-from .reduction import reduce_plant
+from .reduction import reduced_plant
 from .state import Flags, Speed, TransientResult
 
 __all__ = [
@@ -54,17 +54,17 @@ def plant_for(system, method: str, bearings_on: bool = True, closed_loop=None) -
     bearings_on : bool
         False: the AMBs switched off (see ``build_plant``).
     closed_loop : ClosedLoop or None
-        An already built closed loop of the system, to reuse.
+        An already built closed loop of the system, to reuse (``reference``; the fast
+        path builds its loop in the reduced coordinates).
 
     Returns
     -------
     TransientPlant
         The plant (reduced to ``transient.max_mode_frequency_hz`` for ``fast``).
     """
-    full = build_plant(system, bearings_on=bearings_on, closed_loop=closed_loop)
-    if method == "fast":
-        return reduce_plant(full, _settings(system).max_mode_frequency_hz)
-    return full
+    if method == "fast":  # built in the reduced coordinates (a full loop is not needed)
+        return reduced_plant(system, _settings(system).max_mode_frequency_hz, bearings_on)
+    return build_plant(system, bearings_on=bearings_on, closed_loop=closed_loop)
 
 
 def _settings(system) -> TransientConfig:
