@@ -93,6 +93,39 @@ def test_compiled_circuit_equals_the_actuator_models(name):
             np.testing.assert_allclose(B, st.gap_flux_density, atol=1e-9)
 
 
+def test_compiled_circuit_takes_its_linear_solve_only_where_the_iron_is_linear():
+    """The kernel solves a bearing's circuit as a linear network when every iron segment
+    stays below B₁ of its eq. 16 curve (homb_rotor: near the centre) and by Newton's
+    iteration beyond (2 × 12 A at 0.5 g saturates the poles); both agree with the
+    actuator model's own circuit solution (`circuit.py`) to 1e-9 T."""
+    from ambopt.analysis.transient import circuit_table
+    from ambopt.analysis.transient import kernels as K
+
+    sysm = _system("homb_rotor")
+    act = next(b.actuator for b in sysm.bearings if b.actuator is not None)
+    tab = circuit_table([act])
+    c = tab.kernel_tuple(np.zeros(2), np.zeros(2))
+
+    class P:
+        circuit = tab
+
+    def linear(y, z, iy, iz):
+        nb = tab.R0.size
+        R = tab.R0 + tab.gy * y + tab.gz * z
+        mmf = np.maximum(tab.m0 + tab.ky * iy + tab.kz * iz, tab.mmin)
+        work = K.circuit_workspace(nb, tab.n_nodes_max)
+        U, phi, dphi = np.zeros(tab.n_nodes_max), np.zeros(nb), np.zeros(nb)
+        return K._solve_linear(0, nb, tab.n_nodes_max, c.tail, c.head, R, mmf, c.seg, c.slen,
+                               c.sarea, c.cpar, U, phi, dphi, work)  # fmt: skip
+
+    g = act.air_gap
+    for pt, lin in (((0.0, 0.0, 0.0, 0.0), True), ((0.1 * g, -0.05 * g, 1.0, -0.5), True),
+                    ((0.5 * g, 0.0, 12.0, 12.0), False)):  # fmt: skip
+        assert linear(*pt) is lin
+        _, B = _kernel_force(P, 0, *pt)
+        np.testing.assert_allclose(B, act.state(*pt).gap_flux_density, atol=1e-9)
+
+
 @pytest.mark.parametrize("name", ["homb_rotor", "hemb_design_a"])
 def test_the_gap_closes_at_the_same_displacement_in_the_models_and_the_kernel(name):
     """One threshold, ``GAP_CLOSED_FRACTION`` of the nominal gap: a displacement along a

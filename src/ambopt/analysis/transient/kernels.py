@@ -229,6 +229,78 @@ def circuit_workspace(nbr, nn):
 
 
 @_jit
+def _solve_linear(b0, b1, nn, tail, head, R, mmf, seg, slen, sarea, cpar, U, phi, dphi, work):
+    """Bearing circuit solved as a linear network, if that is its solution.
+
+    While every iron segment stays on the first, linear piece of its B–H curve (a linear
+    curve, or eq. 16's below B₁), branch k is a conductance g_k = 1/(R_k + Σ l_s/(μ_s A_s))
+    and the node potentials solve (D G Dᵀ) U = −D G m directly.  If every branch's flux
+    then stays on that piece, it is the circuit's solution (the solution is unique: the
+    co-energy is strictly convex) and the arrays are written; otherwise nothing is
+    written and False is returned for the Newton iteration.  A Froehlich curve (curved
+    everywhere) always returns False.
+    """
+    g, lim = work.phi_t, work.dphi_t
+    J, rhs, x, As, bs = work.J, work.r, work.step, work.As, work.bs
+    for k in range(b0, b1):
+        rt = R[k - b0]
+        cap = np.inf
+        for s in range(seg[k], seg[k + 1]):
+            t = int(cpar[s, 0])
+            if t > 1:
+                return False
+            rt += slen[s] / (cpar[s, 1] * sarea[s])
+            if t == 1:
+                cap = min(cap, cpar[s, 3] * sarea[s])
+        if not rt > 0.0:
+            return False
+        g[k] = 1.0 / rt
+        lim[k] = cap
+    for i in range(nn):
+        rhs[i] = 0.0
+        x[i] = 0.0
+        for j in range(nn):
+            J[i, j] = 0.0
+    for k in range(b0, b1):
+        t, h, gk, m = tail[k], head[k], g[k], mmf[k - b0]
+        if t >= 0:
+            J[t, t] += gk
+            rhs[t] -= gk * m
+        if h >= 0:
+            J[h, h] += gk
+            rhs[h] += gk * m
+        if t >= 0 and h >= 0:
+            J[t, h] -= gk
+            J[h, t] -= gk
+    if nn > 0:
+        dmax = 1e-300
+        for i in range(nn):
+            dmax = max(dmax, abs(J[i, i]))
+        for i in range(nn):
+            J[i, i] += 1e-12 * dmax
+        _solve_small(J, rhs, nn, As, bs, x)
+    for k in range(b0, b1):
+        du = mmf[k - b0]
+        if tail[k] >= 0:
+            du += x[tail[k]]
+        if head[k] >= 0:
+            du -= x[head[k]]
+        if not abs(g[k] * du) <= lim[k]:
+            return False
+    for k in range(b0, b1):
+        du = mmf[k - b0]
+        if tail[k] >= 0:
+            du += x[tail[k]]
+        if head[k] >= 0:
+            du -= x[head[k]]
+        phi[k] = g[k] * du
+        dphi[k] = g[k]
+    for i in range(nn):
+        U[i] = x[i]
+    return True
+
+
+@_jit
 def solve_bearing(b, y, z, iy, iz, circ, U, phi, dphi, work):
     """Solve bearing b's circuit in place (circ: a ``Circuit``; U: its node potentials,
     warm start; phi, dphi: branch fluxes; work: a ``Workspace`` from
@@ -246,6 +318,8 @@ def solve_bearing(b, y, z, iy, iz, circ, U, phi, dphi, work):
             return GAP_CLOSED
         mmf[k - b0] = max(m0[k] + ky[k] * iy + kz[k] * iz, mmin[k])
     nn = bnodes[b]
+    if _solve_linear(b0, b1, nn, tail, head, R, mmf, seg, slen, sarea, cpar, U, phi, dphi, work):
+        return OK
     _fluxes(b0, b1, tail, head, R, mmf, U, seg, slen, sarea, cpar, fmax, htop, phi, dphi)
     if nn == 0:
         return OK
