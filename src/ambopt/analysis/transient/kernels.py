@@ -239,6 +239,9 @@ def _solve_linear(b0, b1, nn, tail, head, R, mmf, seg, slen, sarea, cpar, U, phi
     co-energy is strictly convex) and the arrays are written; otherwise nothing is
     written and False is returned for the Newton iteration.  A Froehlich curve (curved
     everywhere) always returns False.
+
+    The drop and the regularized solve are written out here as in `solve_bearing`: as
+    separate compiled helpers they made a ch. 8 transient step 5.7 µs instead of 4.0.
     """
     g, lim = work.phi_t, work.dphi_t
     J, rhs, x, As, bs = work.J, work.r, work.step, work.As, work.bs
