@@ -233,19 +233,45 @@ def _velocity_scale(M: Any, K: Any) -> float:
     times the displacement half; unscaled, ARPACK's eigenvalues of the Friswell rotor
     at 96 elements are off by 2e-4 (relative), with x = [q, q̇/γ] by 4e-10.
     """
-    k = spla.norm(sp.csr_matrix(K), 1)
-    m = spla.norm(sp.csr_matrix(M), 1)
+    k = _norm1(K)
+    m = _norm1(M)
     return float(np.sqrt(k / m)) if k > 0 and m > 0 else 1.0
 
 
+def _norm1(X: Any) -> float:
+    """‖X‖₁, the largest column sum of |X| (dense or sparse)."""
+    if not sp.issparse(X):
+        return float(np.abs(np.asarray(X)).sum(axis=0).max(initial=0.0))
+    c = sp.coo_matrix(X)
+    return float(np.bincount(c.col, np.abs(c.data), minlength=c.shape[1]).max(initial=0.0))
+
+
 def _pencil(M, D, K) -> tuple[sp.csc_matrix, sp.csc_matrix, float]:
-    """A x = λ B x of M q̈ + D q̇ + K q = 0, x = [q, q̇/γ], both sparse, and γ."""
+    """A x = λ B x of M q̈ + D q̇ + K q = 0, x = [q, q̇/γ], both sparse, and γ.
+
+    Assembled from the blocks' coordinates in one pass (``scipy.sparse.bmat`` took
+    2.6 ms of a 12 ms modal analysis at 150 DOFs)."""
     n = M.shape[0]
     g = _velocity_scale(M, K)
-    Z = sp.csr_matrix((n, n))
-    I = sp.identity(n, format="csr")
-    A = sp.bmat([[Z, g * I], [-K / g, -D]], format="csc")
-    B = sp.bmat([[I, Z], [Z, M]], format="csc")
+    Mc, Dc, Kc = (sp.coo_matrix(X) for X in (M, D, K))
+    i = np.arange(n)
+    A = sp.csc_matrix(
+        (
+            np.concatenate([np.full(n, g), -Kc.data / g, -Dc.data]),
+            (
+                np.concatenate([i, n + Kc.row, n + Dc.row]),
+                np.concatenate([n + i, Kc.col, n + Dc.col]),
+            ),
+        ),
+        shape=(2 * n, 2 * n),
+    )
+    B = sp.csc_matrix(
+        (
+            np.concatenate([np.ones(n), Mc.data]),
+            (np.concatenate([i, n + Mc.row]), np.concatenate([i, n + Mc.col])),
+        ),
+        shape=(2 * n, 2 * n),
+    )
     return A, B, g
 
 
