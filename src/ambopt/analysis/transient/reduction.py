@@ -7,7 +7,10 @@ from dataclasses import replace
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
+from scipy.sparse import csgraph
 
 from ...system.model import System
 from .plant import TransientPlant, _mechanical_only, build_plant
@@ -35,19 +38,22 @@ def reduction_basis(system: System, max_frequency_hz: float, force_dofs: list[in
     """
     n = system.n_dof
     lat = np.sort(np.concatenate([np.arange(k, n, 6) for k in (1, 2, 4, 5)]))
-    M = system.M.toarray()[np.ix_(lat, lat)]
-    K = system.K.toarray()[np.ix_(lat, lat)]
-    K = 0.5 * (K + K.T)
-    # only the modes kept (LAPACK's sygvx by value range: 1.7x faster at 772 DOFs)
-    lam, Phi = sla.eigh(K, M, subset_by_value=(-np.inf, (2 * np.pi * max_frequency_hz) ** 2))
-    lam0 = float(lam[0]) if lam.size else float(sla.eigh(K, M, eigvals_only=True)[0])
+    Ms = sp.csr_matrix(system.M)[lat][:, lat]
+    Ks = sp.csr_matrix(system.K)[lat][:, lat]
+    Ks = 0.5 * (Ks + Ks.T)
+    wmax2 = (2 * np.pi * max_frequency_hz) ** 2
+    # the lateral planes apart when no entry couples them (isotropic bearings): two
+    # eigenproblems of half the size, 4× less dense work
+    lam, Phi = _planes_eigh(Ms, Ks, wmax2)
+    lam0 = float(lam[0]) if lam.size else _lowest(Ms, Ks)
     sigma = 2.0 * max(0.0, -lam0) + (2 * np.pi * 10.0) ** 2
-    Ks = K + sigma * M
     pos = {d: i for i, d in enumerate(lat)}
     E = np.zeros((lat.size, len(force_dofs)))
     for j, d in enumerate(force_dofs):
         E[pos[d], j] = 1.0
-    S = sla.solve(Ks, E, assume_a="sym") if force_dofs else np.zeros((lat.size, 0))
+    # static corrections (K + σM)⁻¹ E: one sparse factorization of the banded matrix
+    S = spla.splu(sp.csc_matrix(Ks + sigma * Ms)).solve(E) if force_dofs else E
+    M = Ms  # sparse: every product below is a banded matrix times a few vectors
     S = S - Phi @ (Phi.T @ (M @ S))
     basis = [Phi]
     for j in range(S.shape[1]):  # M-Gram–Schmidt of the attachment vectors
@@ -60,11 +66,37 @@ def reduction_basis(system: System, max_frequency_hz: float, force_dofs: list[in
         if nv > 1e-8 * max(scale, 1e-300):
             basis.append((v / nv)[:, None])
     W = np.hstack(basis)
-    _, Q = sla.eigh(W.T @ K @ W, W.T @ M @ W)
+    _, Q = sla.eigh(W.T @ (Ks @ W), W.T @ (M @ W))
     Wr = W @ Q
     Psi = np.zeros((n, Wr.shape[1]))
     Psi[lat] = Wr
     return Psi
+
+
+def _planes_eigh(M: sp.csr_matrix, K: sp.csr_matrix, wmax2: float) -> tuple[NDArray, NDArray]:
+    """Undamped modes K φ = λ M φ with λ ≤ ``wmax2`` (rad²/s²), M-orthonormal, ascending,
+    solved per connected block of the DOF graph of K and M (LAPACK's sygvx by value range;
+    1.7× faster than every eigenvalue at 772 DOFs)."""
+    graph = abs(K) + abs(M)
+    graph.eliminate_zeros()
+    n_blocks, label = csgraph.connected_components(graph, directed=False)
+    lams, vecs = [], []
+    for b in range(n_blocks):
+        idx = np.flatnonzero(label == b)
+        Kb, Mb = (X[idx][:, idx].toarray() for X in (K, M))
+        lam, v = sla.eigh(Kb, Mb, subset_by_value=(-np.inf, wmax2))
+        V = np.zeros((M.shape[0], lam.size))
+        V[idx] = v
+        lams.append(lam)
+        vecs.append(V)
+    lam = np.concatenate(lams)
+    order = np.argsort(lam, kind="stable")
+    return lam[order], np.hstack(vecs)[:, order]
+
+
+def _lowest(M: sp.csr_matrix, K: sp.csr_matrix) -> float:
+    """The lowest eigenvalue of K φ = λ M φ, rad²/s² (when none is below the cap)."""
+    return float(sla.eigh(K.toarray(), M.toarray(), eigvals_only=True, subset_by_index=(0, 0))[0])
 
 
 def force_dofs(system: System, bearings_on: bool = True) -> list[int]:
