@@ -31,7 +31,9 @@ stiffness up to ``max_mode_frequency_hz``, plus static-correction (attachment) v
 loads), so that the quasi-static response of the truncated modes is kept.  With
 T = diag(Ψ, Ψ, I, I) and P = diag(ΨᵀM, ΨᵀM, I, I) (P T = I) the reduced plant is
 (P A T, P B, C_Y T).  Axial and torsional DOFs are left out of the basis: no radial
-bearing, catcher or unbalance force acts on them.
+bearing, catcher or unbalance force acts on them.  ``reduction.reduced_plant`` builds the
+same plant without the full one: ``build_plant(..., basis=Ψ)`` on the closed loop
+assembled in the coordinates η of q = Ψ η (M⁻¹ cancels in P A T).
 """
 
 from __future__ import annotations
