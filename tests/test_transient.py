@@ -186,6 +186,32 @@ def test_fast_path_equals_reference_path_linear_unbalance(homb):
     assert np.abs(rf.current).max() == pytest.approx(np.abs(rr.current).max(), rel=1e-3)
 
 
+def test_fast_path_with_sensor_runout_equals_the_reference_path():
+    """The runout inputs (homb_rotor's five-harmonic runouts of Table 2 on its four channels)
+    through the fast path (reduced plant, only the input columns a run can make nonzero)
+    and the reference path (full plant, Radau, the interpreted inputs): the same bearing
+    orbit and coil currents over 12 ms at 3600 rpm (measured 1.6e-5 and 1.0e-5 over 20 ms),
+    to 1e-3 as the unbalance case; without the runout the run stays at rest."""
+    sysm = _system("homb_rotor", gravity_m_per_s2=0.0)
+    d = sysm.config.model_dump()
+    d["unbalances"] = []
+    sysm = ambopt.build_system(type(sysm.config).model_validate(d))
+    f = sysm.config.transient.max_mode_frequency_hz
+    red = T.reduced_plant(sysm, f, runout=True)
+    full = build_plant(sysm, runout=True)
+    assert red.runout[0].size == 20  # 4 channels x 5 harmonics
+    sp = T.Speed.rpm(3600)
+    fl = T.Flags.of_model("linear")
+    rf = T.run_fast(red, np.zeros(red.n_states), 0.012, sp, fl, 2e-5, 1e-4)
+    rr = T.run_reference(full, np.zeros(full.n_states), 0.012, sp, fl, 1e-4, rtol=1e-6)
+    assert rf.ok and rr.ok
+    node = sysm.config.bearings[0].node
+    peak = np.abs(rr.node(node)).max()
+    assert peak > 1e-7  # the runout drives the rotor: the comparison below is not 0 = 0
+    assert np.abs(rf.node(node)).max() == pytest.approx(peak, rel=1e-3)
+    assert np.abs(rf.current).max() == pytest.approx(np.abs(rr.current).max(), rel=1e-3)
+
+
 def test_fast_path_equals_reference_path_nonlinear_levitation(heavy):
     """§ 4.4 heavy rotor (no gravity) lifted from −2.5e-4 m with circuit forces, amplifier
     limits and catchers: maximum displacement, the whole z(t), peak current and flux
