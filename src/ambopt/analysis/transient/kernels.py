@@ -423,17 +423,6 @@ def n_inputs(model):
     return 3 * m + 2 * model.n_catchers + 2 * model.n_unbalances + model.gyro_n + 1
 
 
-@_jit_reassoc
-def _gemv_cols(A, x, cols, out):
-    """out += A x[cols] for a C-contiguous A with one column per entry of cols."""
-    m, n = A.shape
-    for i in range(m):
-        acc = 0.0
-        for j in range(n):
-            acc += A[i, j] * x[cols[j]]
-        out[i] += acc
-
-
 @_jit
 def inputs(t, step, x, u, model, scratch, need_flux):
     """Evaluate the correction inputs u at (t, x) and the diagnostics; returns a status.
@@ -590,7 +579,8 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
     c_rec = np.zeros((n_rec, 3 * ncat))
     u = np.zeros(nu)
     u_prev = np.zeros(nu)
-    du = np.zeros(nu)
+    ua = np.zeros(act.shape[0])  # the active inputs u_n and their change u_n − u_{n−1}
+    dua = np.zeros(act.shape[0])
     Y = np.zeros(model.CY.shape[0])
     r = np.zeros(nch)
     U = np.zeros((max(nbear, 1), max(n_nodes_max, 1)))
@@ -629,11 +619,12 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
             k_rec += 1
         if status != OK or step == n_steps:
             break
-        for j in range(nu):
-            du[j] = u[j] - u_prev[j]
+        for j in range(act.shape[0]):
+            ua[j] = u[act[j]]
+            dua[j] = ua[j] - u_prev[act[j]]
         _gemv(Phi, x, xn, False)
-        _gemv_cols(G1, u, act, xn)
-        _gemv_cols(G2, du, act, xn)
+        _gemv(G1, ua, xn, True)
+        _gemv(G2, dua, xn, True)
         if model.switches.amplifier_limits:
             isat, amp_idx, amp_c = limit.limit, limit.index, limit.gain
             for a in range(nch):

@@ -53,20 +53,20 @@ def reduction_basis(system: System, max_frequency_hz: float, force_dofs: list[in
         E[pos[d], j] = 1.0
     # static corrections (K + σM)⁻¹ E: one sparse factorization of the banded matrix
     S = spla.splu(sp.csc_matrix(Ks + sigma * Ms)).solve(E) if force_dofs else E
-    M = Ms  # sparse: every product below is a banded matrix times a few vectors
-    S = S - Phi @ (Phi.T @ (M @ S))
+    # every product below is the sparse (banded) M times a few vectors
+    S = S - Phi @ (Phi.T @ (Ms @ S))
     basis = [Phi]
     for j in range(S.shape[1]):  # M-Gram–Schmidt of the attachment vectors
         v = S[:, j]
         for b in basis[1:]:
-            v = v - b[:, 0] * (b[:, 0] @ (M @ v))
-        v = v - Phi @ (Phi.T @ (M @ v))
-        nv = np.sqrt(v @ (M @ v))
-        scale = np.sqrt(S[:, j] @ (M @ S[:, j]))
+            v = v - b[:, 0] * (b[:, 0] @ (Ms @ v))
+        v = v - Phi @ (Phi.T @ (Ms @ v))
+        nv = np.sqrt(v @ (Ms @ v))
+        scale = np.sqrt(S[:, j] @ (Ms @ S[:, j]))
         if nv > 1e-8 * max(scale, 1e-300):
             basis.append((v / nv)[:, None])
     W = np.hstack(basis)
-    _, Q = sla.eigh(W.T @ (Ks @ W), W.T @ (M @ W))
+    _, Q = sla.eigh(W.T @ (Ks @ W), W.T @ (Ms @ W))
     Wr = W @ Q
     Psi = np.zeros((n, Wr.shape[1]))
     Psi[lat] = Wr

@@ -148,7 +148,11 @@ def slowest_decay(plant: TransientPlant, speed_rpm: float) -> float:
     float
         min(−Re λ) over the eigenvalues with Re λ < 0 (|λ| > 1e-6), 1/s.
     """
-    decay = _decay_rates(plant, speed_rpm)
+    return _slowest(_decay_rates(plant, speed_rpm))
+
+
+def _slowest(decay: NDArray) -> float:
+    """`slowest_decay` of the decay rates of `_decay_rates`."""
     decay = decay[decay > 0]
     return float(decay.min()) if decay.size else 0.0
 
@@ -159,11 +163,10 @@ def _decay_rates(plant: TransientPlant, speed_rpm: float) -> NDArray:
     return -ev[np.abs(ev) > 1e-6].real
 
 
-def _stop_rate(plant: TransientPlant, speed_rpm: float) -> float:
-    """The decay rate the early stop may count on: the slowest one, or 0 (never stop
-    early) when some mode does not decay (a marginal or growing one would break the
-    geometric-tail bound)."""
-    decay = _decay_rates(plant, speed_rpm)
+def _stop_rate(decay: NDArray) -> float:
+    """The decay rate the early stop may count on, from the rates of `_decay_rates`: the
+    slowest one, or 0 (never stop early) when some mode does not decay (a marginal or
+    growing one would break the geometric-tail bound)."""
     return 0.0 if decay.size == 0 or np.any(decay <= 0) else float(decay.min())
 
 
@@ -182,7 +185,12 @@ def settle_time(plant: TransientPlant, speed_rpm: float) -> float:
     float
         The time, s, clipped to 0.05 … 2 s.
     """
-    rate = slowest_decay(plant, speed_rpm)
+    return _settle(_decay_rates(plant, speed_rpm))
+
+
+def _settle(decay: NDArray) -> float:
+    """`settle_time` of the decay rates of `_decay_rates`."""
+    rate = _slowest(decay)
     if rate <= 0.0:
         return 2.0
     return float(min(max(8.0 / rate, 0.05), 2.0))
@@ -244,7 +252,9 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
     x0, converged = static_equilibrium(plant, flags, rpm)
     offset = harmonic_offset(plant, rpm) if ut.start == "harmonic" else 0.0
     window = ut.steady_revolutions * 60.0 / rpm
-    t_end = ut.duration_s if ut.duration_s is not None else settle_time(plant, rpm) + 2 * window
+    # the closed loop's decay rates at the speed, once: the run's length and its stop rule
+    decay = _decay_rates(plant, rpm) if ut.duration_s is None else None
+    t_end = ut.duration_s if decay is None else _settle(decay) + 2 * window
     sp = Speed.rpm(rpm)
     nodes = [b.node for b in system.config.bearings]
     early = ut.duration_s is None and ut.stop_at_steady_state and tr.method == "fast"
@@ -254,7 +264,7 @@ def unbalance_transient(system, plant: TransientPlant | None = None) -> Transien
             return _run(plant, x_start, t_end, sp, model, tr, dt=ut.time_step_s)
         return run_fast_until_steady(
             plant, x_start, t_end, sp, Flags.of_model(model), ut.time_step_s or tr.time_step_s,
-            tr.record_interval_s, window, nodes, _stop_rate(plant, rpm), ut.steady_tolerance,
+            tr.record_interval_s, window, nodes, _stop_rate(decay), ut.steady_tolerance,
             tr.sensor_noise_m, tr.seed, model,
         )  # fmt: skip
 
