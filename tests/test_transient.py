@@ -585,6 +585,9 @@ def test_reduced_plant_built_directly_equals_the_projection(name, bearings_on, s
     which the projection cancels analytically, would allow up to cond(M) ε).  One case adds
     a flexible support (the § 5.3 eq. 101 pedestal of flexible_support.toml)."""
     sysm = _system(name, gravity_m_per_s2=9.80665)
+    d = sysm.config.model_dump()
+    d["analysis"]["reduction"]["auto"] = False  # every mode to the cap, as reduce_plant
+    sysm = ambopt.build_system(type(sysm.config).model_validate(d))
     if support:
         d = sysm.config.model_dump()
         d["support"] = {"type": "flexible",

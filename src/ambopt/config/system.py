@@ -23,6 +23,38 @@ from .transient import TransientConfig
 from .units import _NUMBER, PositiveFloat, _Strict
 
 
+class ReductionConfig(_Strict):
+    """Reduced closed-loop models with error control (``analysis.reduction``).
+
+    The fast transient path and the stability stage integrate and solve a reduced model:
+    the rotor's lateral modes plus static corrections at the force DOFs (modal truncation).
+    Its order is the smallest whose errors against the full model all meet ``tolerance``:
+    the closed-loop eigenvalues with |λ| ≤ 2π ``band_hz`` (relative), the unbalance
+    harmonic response at the bearing, sensor, unbalance and response nodes over
+    ``n_speeds`` speeds of the speed range (relative to the largest amplitude at each
+    speed), and the sensitivity functions on ``n_frequencies`` log-spaced frequencies up
+    to ``band_hz`` (relative to their peak).  ``auto = false`` keeps every lateral mode
+    up to ``transient.max_mode_frequency_hz`` without a check (the behaviour before the
+    error control).  ``balanced = true`` also reports a balanced truncation of the whole
+    closed loop at the operating speed, with its Hankel-singular-value bound.
+    """
+
+    auto: StrictBool = True
+    # 1e-3: a tenth of a percent on the response amplitude and the sensitivity peak,
+    # below the model's own uncertainty (material data, the FE mesh at 1e-3 to 1e-2) and
+    # two orders above the round-off of the solves (the full model's quantities hold 7 to
+    # 10 digits, hence the floor of 1e-5); on eigenvalues it bounds the damping
+    # ratio's error to about 1e-3 (AF 8 moves by 1.6 %)
+    tolerance: Annotated[float, _NUMBER, Field(ge=1e-5, lt=1, allow_inf_nan=False)] = 1.0e-3
+    band_hz: PositiveFloat | None = None  # default: analysis.sensitivity_max_frequency_hz
+    n_speeds: Annotated[int, _NUMBER, Field(ge=1, le=200)] = 5
+    # 40 log-spaced points, 12 per decade from 1 Hz to 2 kHz: the sensitivity functions of
+    # these loops change on the scale of an octave away from the lightly damped modes,
+    # whose positions the eigenvalue check covers
+    n_frequencies: Annotated[int, _NUMBER, Field(ge=10, le=2000)] = 40
+    balanced: StrictBool = False
+
+
 class AnalysisConfig(_Strict):
     """What `analyze` computes and reports."""
 
@@ -36,6 +68,7 @@ class AnalysisConfig(_Strict):
     sensitivity_min_frequency_hz: PositiveFloat = 1.0
     sensitivity_max_frequency_hz: PositiveFloat = 2000.0
     n_sensitivity_frequencies: Annotated[int, _NUMBER, Field(ge=20, le=5000)] = 400
+    reduction: ReductionConfig = ReductionConfig()
 
 
 class SystemConfig(_Strict):

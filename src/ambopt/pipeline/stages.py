@@ -49,7 +49,10 @@ def _build(run: Run) -> None:
 
 def _stability(run: Run) -> None:
     """Stability and API 617 AF from the eigenvalues of the transient plant's closed loop
-    (reduced for the fast path), of both controllers in a two-stage design."""
+    (reduced for the fast path), of both controllers in a two-stage design.  With the
+    error-controlled reduction the full model's largest real part, which its check
+    computes, bounds the reported one from below: an instability above the reduced
+    model's modes is not missed."""
     from ..system.closed_loop import has_loops
 
     out = {}
@@ -57,7 +60,14 @@ def _stability(run: Run) -> None:
     for phase in phases:
         system = run.system(phase)
         if has_loops(system):
-            out[phase] = reduced_stability(system, run.plant(phase))
+            plant = run.plant(phase)
+            out[phase] = reduced_stability(system, plant)
+            full_re = getattr(plant.reduction, "full_max_real_part_per_s", None)
+            if full_re is not None and full_re > out[phase]["max_real_part_per_s"]:
+                # the error check solved the full model: an instability the reduced one
+                # misses (a spillover above its modes) still makes the design unstable
+                out[phase]["max_real_part_per_s"] = full_re
+                out[phase]["stable"] = bool(out[phase]["stable"] and full_re < 0)
         else:  # no loop: the bearings' linear coefficients, the full modal analysis
             from ..analysis.modal import modal_analysis
 
@@ -74,6 +84,37 @@ def _stability(run: Run) -> None:
                                               lev["max_amplification_factor"])  # fmt: skip
         sec["stable"] = bool(sec["stable"] and lev["stable"])
     run.results["stability"] = sec
+    _reduction(run)
+
+
+def _reduction(run: Run) -> None:
+    """The ``reduction`` section: the order the error control chose for the transient
+    plant and the stability stage, its errors against the full model, and (with
+    ``analysis.reduction.balanced``) a balanced truncation of the closed loop."""
+    from ..system.closed_loop import has_loops
+
+    reports = {}
+    phases = ("operation", "levitation") if run.two_stage else ("operation",)
+    for phase in phases:
+        system = run.system(phase)
+        tr = system.config.transient
+        if (tr is None or tr.method == "fast") and has_loops(system):
+            rep = run.plant(phase).reduction
+            if rep is not None:
+                reports[phase] = rep.to_dict()
+    if not reports:
+        return
+    sec = dict(reports["operation"]) if "operation" in reports else {}
+    if "levitation" in reports:
+        sec["levitation"] = reports["levitation"]
+    if run.config.analysis.reduction.balanced:
+        from ..analysis.reduction import balanced_reduction
+
+        try:
+            sec["balanced"] = balanced_reduction(run.system()).report.to_dict()
+        except ValueError as exc:  # an unstable loop has no balanced truncation
+            sec["balanced"] = {"skipped": str(exc)}
+    run.results["reduction"] = sec
 
 
 def reduced_stability(system: Any, plant: Any) -> dict[str, Any]:
@@ -313,6 +354,10 @@ _TRANSIENT = {"status": "str", "method": "str", "model": "str", "duration_s": "n
               "n_steps": "num"}  # fmt: skip
 _STABILITY = {"max_real_part_per_s": "num", "stable": "bool", "max_amplification_factor": "num",
               "n_states": "num"}  # fmt: skip
+_REDUCTION = {"order": "num", "full_order": "num", "n_modes": "num", "max_error": "num",
+              "passed": "bool", "tolerance": "num", "errors.eigenvalues": "num",
+              "errors.unbalance_response": "num", "errors.sensitivity": "num",
+              "max_mode_frequency_hz": "num"}  # fmt: skip
 _CONSTRAINT = {"name": "str", "value": "num", "limit": "num", "kind": "str", "unit": "str",
                "violation": "num", "satisfied": "bool", "reference": "str"}  # fmt: skip
 
@@ -437,7 +482,12 @@ STAGES: tuple[Stage, ...] = (
         _stability,
         lambda c: c.transient is not None and _has_loop(c),
         lambda c: "stability of the transient plant's closed loop",
-        keys={**_section("stability", _STABILITY), **_section("stability.levitation", _STABILITY)},
+        keys={
+            **_section("stability", _STABILITY),
+            **_section("stability.levitation", _STABILITY),
+            **_section("reduction", _REDUCTION),
+            **_section("reduction.levitation", _REDUCTION),
+        },
         needs=("build",),
         fails="unstable closed loop (a constraint on stability.stable or "
         "stability.max_real_part_per_s)",

@@ -37,9 +37,11 @@ __all__ = [
     "Channel",
     "ClosedLoop",
     "LoopCoupling",
+    "LoopElectronics",
     "build_closed_loop",
     "channel_chain",
     "has_loops",
+    "loop_electronics",
 ]
 
 
@@ -310,45 +312,33 @@ def _mass_solver(M) -> Callable[[NDArray], NDArray]:
     return lambda X: sla.cho_solve(cho, X)
 
 
-def build_closed_loop(
-    system: System,
-    support: tuple[NDArray, NDArray, NDArray] | None = None,
-    basis: NDArray | None = None,
-) -> ClosedLoop:
-    """Assemble the closed loop of a system whose AMBs have ``loop`` controls.
+@dataclass(frozen=True)
+class LoopElectronics:
+    """What a system's closed loop takes from its config alone: the channels, their
+    cascaded electronics and the support realization (``loop_electronics``).  Loops of
+    one system in several bases share it (``build_closed_loop``'s ``electronics``)."""
 
-    One channel is made per axis (y, then z) of every AMB with a ``loop`` control; its
-    sensor sits at the config's sensor node for that bearing, else at the bearing node.
+    channels: tuple[Channel, ...]
+    chain: _Chain
+    support: tuple[NDArray, NDArray, NDArray] | None
+
+
+def loop_electronics(
+    system: System, support: tuple[NDArray, NDArray, NDArray] | None = None
+) -> LoopElectronics:
+    """The channels, electronics and support of a system's closed loop.
 
     Parameters
     ----------
     system : System
-        The system model (rotor, bearings); its mass matrix must be positive definite.
+        The system model.
     support : tuple of three numpy.ndarray, optional
-        (A_g, B_g, C_g) of a flexible support realization whose inputs are the forces
-        on the stator and outputs its displacements, both ordered like the channels;
-        None: the config's support (rigid unless ``support.type = "flexible"``).
-        Shapes ``(n_g, n_g)``, ``(n_g, m)`` and ``(m, n_g)`` for ``m`` channels, with
-        C_g (sI − A_g)⁻¹ B_g the compliance in m/N.
-    basis : numpy.ndarray, optional
-        Ψ, shape ``(n_dof, r)``: build the loop in the Rayleigh–Ritz coordinates η of
-        q = Ψ η, from ΨᵀMΨ, ΨᵀKΨ, ΨᵀCΨ, ΨᵀGΨ and the sensor and actuator rows of Ψ.
-        This is the Galerkin projection P A T of the full loop (T = diag(Ψ, Ψ, I),
-        P = diag((ΨᵀMΨ)⁻¹ΨᵀM, (ΨᵀMΨ)⁻¹ΨᵀM, I)), with M⁻¹ never formed: O(n b r) work on
-        the banded matrices instead of O(n² b) for the full loop.
+        As ``build_closed_loop``'s.
 
     Returns
     -------
-    ClosedLoop
-        The channels and the state-space model Ẋ = (A₀ + Ω A₁) X + B_e e + B_f f + B_r r
-        with X = [q, q̇, x_e, x_g] (q in m and rad), Ω in rad/s, the injection e in V,
-        the force f in N (and N·m on rotation DOFs) and the sensor runout r in m, plus
-        the named channel outputs.
-
-    Raises
-    ------
-    ValueError
-        If the mass matrix is not positive definite (massless nodes, no rotary inertia).
+    LoopElectronics
+        The parts ``build_closed_loop`` assembles around the rotor.
     """
     cfg: SystemConfig = system.config
     channels: list[Channel] = []
@@ -376,7 +366,6 @@ def build_closed_loop(
                     actuator=act,
                 )
             )
-    n = system.n_dof
     m = len(channels)
     if support is None:
         support = support_realization(cfg.support, [c.label for c in channels])
@@ -392,6 +381,57 @@ def build_closed_loop(
             np.zeros(0),
         )
     )
+    return LoopElectronics(tuple(channels), ch, support)
+
+
+def build_closed_loop(
+    system: System,
+    support: tuple[NDArray, NDArray, NDArray] | None = None,
+    basis: NDArray | None = None,
+    electronics: LoopElectronics | None = None,
+) -> ClosedLoop:
+    """Assemble the closed loop of a system whose AMBs have ``loop`` controls.
+
+    One channel is made per axis (y, then z) of every AMB with a ``loop`` control; its
+    sensor sits at the config's sensor node for that bearing, else at the bearing node.
+
+    Parameters
+    ----------
+    system : System
+        The system model (rotor, bearings); its mass matrix must be positive definite.
+    support : tuple of three numpy.ndarray, optional
+        (A_g, B_g, C_g) of a flexible support realization whose inputs are the forces
+        on the stator and outputs its displacements, both ordered like the channels;
+        None: the config's support (rigid unless ``support.type = "flexible"``).
+        Shapes ``(n_g, n_g)``, ``(n_g, m)`` and ``(m, n_g)`` for ``m`` channels, with
+        C_g (sI − A_g)⁻¹ B_g the compliance in m/N.
+    basis : numpy.ndarray, optional
+        Ψ, shape ``(n_dof, r)``: build the loop in the Rayleigh–Ritz coordinates η of
+        q = Ψ η, from ΨᵀMΨ, ΨᵀKΨ, ΨᵀCΨ, ΨᵀGΨ and the sensor and actuator rows of Ψ.
+        This is the Galerkin projection P A T of the full loop (T = diag(Ψ, Ψ, I),
+        P = diag((ΨᵀMΨ)⁻¹ΨᵀM, (ΨᵀMΨ)⁻¹ΨᵀM, I)), with M⁻¹ never formed: O(n b r) work on
+        the banded matrices instead of O(n² b) for the full loop.
+    electronics : LoopElectronics, optional
+        The system's ``loop_electronics``, when already made (``support`` is then
+        ignored): loops of one system in several bases share them.
+
+    Returns
+    -------
+    ClosedLoop
+        The channels and the state-space model Ẋ = (A₀ + Ω A₁) X + B_e e + B_f f + B_r r
+        with X = [q, q̇, x_e, x_g] (q in m and rad), Ω in rad/s, the injection e in V,
+        the force f in N (and N·m on rotation DOFs) and the sensor runout r in m, plus
+        the named channel outputs.
+
+    Raises
+    ------
+    ValueError
+        If the mass matrix is not positive definite (massless nodes, no rotary inertia).
+    """
+    parts = electronics if electronics is not None else loop_electronics(system, support)
+    channels, ch, support = list(parts.channels), parts.chain, parts.support
+    n = system.n_dof
+    m = len(channels)
     ne = ch.A.shape[0]
     Ag, Bg, Cg = (
         support if support is not None else (np.zeros((0, 0)), np.zeros((0, m)), np.zeros((m, 0)))

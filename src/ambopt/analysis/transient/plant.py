@@ -39,6 +39,7 @@ assembled in the coordinates η of q = Ψ η (M⁻¹ cancels in P A T).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -265,6 +266,8 @@ class TransientPlant:
     static_input: NDArray | None = field(default=None, repr=False)
     basis: NDArray | None = field(default=None, repr=False)  # Ψ (reduced plants)
     mass: NDArray | None = field(default=None, repr=False)  # M (to map initial states)
+    # the error-controlled reduction's report (``analysis.reduction.ReductionReport``)
+    reduction: Any = field(default=None, repr=False)
 
     def without_static_loads(self) -> TransientPlant:
         """The same plant with the static loads taken out of the constant input (gravity

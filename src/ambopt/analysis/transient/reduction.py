@@ -3,7 +3,7 @@ a frequency plus static-correction vectors at the DOFs where forces act (see ``p
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg as sla
@@ -15,7 +15,7 @@ from scipy.sparse import csgraph
 from ...system.model import System
 from .plant import TransientPlant, _mechanical_only, build_plant
 
-__all__ = ["force_dofs", "reduce_plant", "reduced_plant", "reduction_basis"]
+__all__ = ["ModalParts", "force_dofs", "reduce_plant", "reduced_plant", "reduction_basis"]
 
 
 def reduction_basis(system: System, max_frequency_hz: float, force_dofs: list[int]) -> NDArray:
@@ -36,41 +36,94 @@ def reduction_basis(system: System, max_frequency_hz: float, force_dofs: list[in
     ndarray
         Ψ, shape (n_dof, r), with Ψᵀ M Ψ = I.
     """
-    n = system.n_dof
-    lat = np.sort(np.concatenate([np.arange(k, n, 6) for k in (1, 2, 4, 5)]))
-    Ms = sp.csr_matrix(system.M)[lat][:, lat]
-    Ks = sp.csr_matrix(system.K)[lat][:, lat]
-    Ks = 0.5 * (Ks + Ks.T)
-    wmax2 = (2 * np.pi * max_frequency_hz) ** 2
-    # the lateral planes apart when no entry couples them (isotropic bearings): two
-    # eigenproblems of half the size, 4× less dense work
-    lam, Phi = _planes_eigh(Ms, Ks, wmax2)
-    lam0 = float(lam[0]) if lam.size else _lowest(Ms, Ks)
-    sigma = 2.0 * max(0.0, -lam0) + (2 * np.pi * 10.0) ** 2
-    pos = {d: i for i, d in enumerate(lat)}
-    E = np.zeros((lat.size, len(force_dofs)))
-    for j, d in enumerate(force_dofs):
-        E[pos[d], j] = 1.0
-    # static corrections (K + σM)⁻¹ E: one sparse factorization of the banded matrix
-    S = spla.splu(sp.csc_matrix(Ks + sigma * Ms)).solve(E) if force_dofs else E
-    # every product below is the sparse (banded) M times a few vectors
-    S = S - Phi @ (Phi.T @ (Ms @ S))
-    basis = [Phi]
-    for j in range(S.shape[1]):  # M-Gram–Schmidt of the attachment vectors
-        v = S[:, j]
-        for b in basis[1:]:
-            v = v - b[:, 0] * (b[:, 0] @ (Ms @ v))
-        v = v - Phi @ (Phi.T @ (Ms @ v))
-        nv = np.sqrt(v @ (Ms @ v))
-        scale = np.sqrt(S[:, j] @ (Ms @ S[:, j]))
-        if nv > 1e-8 * max(scale, 1e-300):
-            basis.append((v / nv)[:, None])
-    W = np.hstack(basis)
-    _, Q = sla.eigh(W.T @ (Ks @ W), W.T @ (Ms @ W))
-    Wr = W @ Q
-    Psi = np.zeros((n, Wr.shape[1]))
-    Psi[lat] = Wr
-    return Psi
+    parts = ModalParts.of(system, max_frequency_hz, force_dofs)
+    return parts.basis(parts.n_modes)
+
+
+@dataclass(frozen=True)
+class ModalParts:
+    """What the Rayleigh–Ritz bases of one system share: its lateral undamped modes up to a
+    frequency and the raw static corrections at the force DOFs.  ``basis(k)`` is the basis
+    of the ``k`` lowest modes plus the corrections, so that bases of several orders cost
+    one eigen-solution (the error-controlled reduction of ``analysis.reduction`` tries
+    them in turn).
+
+    Attributes
+    ----------
+    n_dof : int
+        DOFs of the system.
+    lateral : ndarray
+        The lateral DOFs (y, z, θ_y, θ_z of every node).
+    M, K : scipy.sparse.csr_matrix
+        Mass (kg) and stiffness (N/m) on the lateral DOFs.
+    eigenvalues : ndarray
+        ω² of the modes, rad²/s², ascending.
+    modes : ndarray
+        Their M-orthonormal shapes on the lateral DOFs.
+    corrections : ndarray
+        (K + σM)⁻¹ e_j of every force DOF j, on the lateral DOFs.
+    """
+
+    n_dof: int
+    lateral: NDArray
+    M: sp.csr_matrix
+    K: sp.csr_matrix
+    eigenvalues: NDArray
+    modes: NDArray
+    corrections: NDArray
+
+    @classmethod
+    def of(cls, system: System, max_frequency_hz: float, force_dofs: list[int]) -> ModalParts:
+        """The modes up to ``max_frequency_hz`` (Hz) and the corrections at ``force_dofs``."""
+        n = system.n_dof
+        lat = np.sort(np.concatenate([np.arange(k, n, 6) for k in (1, 2, 4, 5)]))
+        Ms = sp.csr_matrix(system.M)[lat][:, lat]
+        Ks = sp.csr_matrix(system.K)[lat][:, lat]
+        Ks = 0.5 * (Ks + Ks.T)
+        wmax2 = (2 * np.pi * max_frequency_hz) ** 2
+        # the lateral planes apart when no entry couples them (isotropic bearings): two
+        # eigenproblems of half the size, 4× less dense work
+        lam, Phi = _planes_eigh(Ms, Ks, wmax2)
+        lam0 = float(lam[0]) if lam.size else _lowest(Ms, Ks)
+        sigma = 2.0 * max(0.0, -lam0) + (2 * np.pi * 10.0) ** 2
+        pos = {d: i for i, d in enumerate(lat)}
+        E = np.zeros((lat.size, len(force_dofs)))
+        for j, d in enumerate(force_dofs):
+            E[pos[d], j] = 1.0
+        # static corrections (K + σM)⁻¹ E: one sparse factorization of the banded matrix
+        S = spla.splu(sp.csc_matrix(Ks + sigma * Ms)).solve(E) if force_dofs else E
+        return cls(n, lat, Ms, Ks, lam, Phi, S)
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes held."""
+        return int(self.eigenvalues.size)
+
+    def basis(self, k: int) -> NDArray:
+        """Ψ of the ``k`` lowest modes and the static corrections, Ψᵀ M Ψ = I, shape
+        (n_dof, r): the corrections M-orthogonalized against the modes and each other
+        (one dropped when it lies in their span to 1e-8), then the whole rotated onto the
+        undamped modes of the reduced pencil."""
+        Ms, Ks = self.M, self.K
+        Phi = self.modes[:, :k]
+        S = self.corrections
+        # every product below is the sparse (banded) M times a few vectors
+        S = S - Phi @ (Phi.T @ (Ms @ S))
+        basis = [Phi]
+        for j in range(S.shape[1]):  # M-Gram–Schmidt of the attachment vectors
+            v = S[:, j]
+            for b in basis[1:]:
+                v = v - b[:, 0] * (b[:, 0] @ (Ms @ v))
+            v = v - Phi @ (Phi.T @ (Ms @ v))
+            nv = np.sqrt(v @ (Ms @ v))
+            scale = np.sqrt(S[:, j] @ (Ms @ S[:, j]))
+            if nv > 1e-8 * max(scale, 1e-300):
+                basis.append((v / nv)[:, None])
+        W = np.hstack(basis)
+        _, Q = sla.eigh(W.T @ (Ks @ W), W.T @ (Ms @ W))
+        Psi = np.zeros((self.n_dof, W.shape[1]))
+        Psi[self.lateral] = W @ Q
+        return Psi
 
 
 def _planes_eigh(M: sp.csr_matrix, K: sp.csr_matrix, wmax2: float) -> tuple[NDArray, NDArray]:
@@ -135,6 +188,11 @@ def reduced_plant(
 ) -> TransientPlant:
     """The reduced plant of a system, built in the Rayleigh–Ritz coordinates directly.
 
+    With the bearings on, AMB loops and ``analysis.reduction.auto`` (the default) the
+    basis is the smallest modal truncation that meets ``analysis.reduction.tolerance``
+    against the full model (``analysis.reduction.modal_reduction``), its report in the
+    plant's ``reduction``; otherwise every lateral mode up to ``max_frequency_hz``.
+
     Equal to ``reduce_plant(build_plant(system, ...), max_frequency_hz)`` (the tests
     compare them), without the full first-order plant: the closed loop is assembled from
     ΨᵀKΨ, ΨᵀCΨ, ΨᵀGΨ and the rows of Ψ at the sensors and actuators
@@ -145,7 +203,8 @@ def reduced_plant(
     system : System
         The system model.
     max_frequency_hz : float
-        Highest undamped lateral mode kept, Hz.
+        Highest undamped lateral mode kept (or, with the error control, that may be
+        kept), Hz.
     bearings_on : bool
         False: the AMBs switched off (see ``build_plant``).
     runout : bool or None
@@ -156,6 +215,14 @@ def reduced_plant(
     TransientPlant
         The reduced plant.
     """
+    from ...system.closed_loop import has_loops
+
+    if bearings_on and system.config.analysis.reduction.auto and has_loops(system):
+        from ..reduction import modal_reduction
+
+        red = modal_reduction(system, max_frequency_hz=max_frequency_hz)
+        plant = build_plant(system, runout=runout, closed_loop=red.closed_loop)
+        return replace(plant, reduction=red.report)
     mech = system if bearings_on else _mechanical_only(system)
     Psi = reduction_basis(mech, max_frequency_hz, force_dofs(system, bearings_on))
     return build_plant(system, bearings_on=bearings_on, runout=runout, basis=Psi)

@@ -1,0 +1,267 @@
+"""Reduced closed-loop models with error control (``analysis.reduction``).
+
+The full model's quantities are checked against independent solves of the loop on every
+DOF (the banded second-order harmonic solver, LAPACK's dense eigensolver); the reduced
+models' errors are then recomputed by dense solves of their first-order loops (not the
+Hessenberg path the module uses), and the balanced truncation is compared with python-control's
+``balred`` (SLICOT AB09AD) and with its own Hankel-singular-value bound.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ambopt
+from ambopt.analysis import reduction as R
+from ambopt.analysis.frequency_response import HarmonicSolver
+from ambopt.analysis.harmonic import _forces
+from ambopt.analysis.transient.reduction import ModalParts, force_dofs
+from ambopt.system.closed_loop import build_closed_loop
+from ambopt.threads import one_blas_thread
+
+ROTORS = ["homb_rotor", "heavy_rotor_hemb"]
+
+
+@pytest.fixture(scope="module", params=ROTORS)
+def case(request):
+    cfg = ambopt.load_config(ambopt.example_path(request.param))
+    system = ambopt.build_system(cfg)
+    with one_blas_thread():
+        red = R.modal_reduction(system)
+    return system, R.check_set(system), red
+
+
+def _dense_quantities(cl, pts, system):
+    """Response and sensitivity of a loop by dense LU solves of iω − A (independent of the
+    module's Hessenberg path)."""
+    n = cl.n_dof
+    rows = np.eye(system.n_dof)[pts.dofs] if cl.basis is None else cl.basis[pts.dofs]
+    I = np.eye(cl.n_states)
+    resp = np.array([rows @ np.linalg.solve(1j * w * I - cl.A(w),
+                                            cl.Bf @ _forces(system, w))[:n]
+                     for w in pts.speeds_rad_s])  # fmt: skip
+    C, De, _ = cl.output("c")
+    A = cl.A(pts.speed_rad_s)
+    sens = np.array([np.diag(C @ np.linalg.solve(1j * w * I - A, cl.Be) + De)
+                     for w in pts.frequencies_rad_s])  # fmt: skip
+    return resp, sens
+
+
+def _rel(a, b):
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+def test_full_reference_is_the_loop_on_every_dof(case):
+    """The lateral loop the reductions are measured against equals the loop on all DOFs
+    (axial and torsional DOFs are decoupled): the unbalance response and the sensitivity
+    functions against the banded second-order harmonic solver of the complete system, to
+    1e-6 of their largest value (a 204- to 236-state loop whose entries span 15 orders: its
+    balanced Schur solves hold 7 to 10 digits, 2.5e-7 measured on heavy_rotor_hemb's
+    sensitivity, which is why ``analysis.reduction.tolerance`` starts at 1e-5); every
+    in-band eigenvalue of the lateral loop appears among the complete loop's to 1e-6 (the
+    y and z planes' nearly double eigenvalues move by about √ε under round-off: 2.4e-8
+    measured)."""
+    system, pts, _ = case
+    full_cl = build_closed_loop(system)
+    h = HarmonicSolver(system, full_cl)
+    q = R.loop_quantities(R.full_loop(system), pts)
+    ref = np.array([h.solve(w, w, force=_forces(system, w))[pts.dofs] for w in pts.speeds_rad_s])
+    assert _rel(q.response, ref) < 1e-6
+    C, De, _ = full_cl.output("c")
+    m = len(full_cl.channels)
+    sref = np.array([np.diag(C @ h.solve(w, pts.speed_rad_s, injection=np.eye(m)) + De)
+                     for w in pts.frequencies_rad_s])  # fmt: skip
+    assert _rel(q.sensitivity, sref) < 1e-6
+    lam_all = np.linalg.eigvals(full_cl.A(pts.speed_rad_s))
+    inb = q.eigenvalues[np.abs(q.eigenvalues) <= pts.band_rad_s]
+    d = np.min(np.abs(inb[:, None] - lam_all[None, :]), axis=1) / np.abs(inb)
+    assert inb.size > 10 and d.max() < 1e-6
+
+
+def test_modal_reduction_meets_its_tolerance_and_is_the_smallest(case):
+    """The chosen modal truncation meets ``analysis.reduction.tolerance`` (1e-3) on all three
+    quantities, recomputed here by dense solves against the complete system's harmonic
+    solver; the next smaller mode count (a degenerate pair whole) fails on at least one.
+    Both rotors keep fewer states than the fixed 10 kHz basis of before."""
+    system, pts, red = case
+    rep = red.report
+    tol = system.config.analysis.reduction.tolerance
+    assert rep.passed and rep.max_error <= tol and rep.tolerance == tol
+    h = HarmonicSolver(system, build_closed_loop(system))
+    ref = np.array([h.solve(w, w, force=_forces(system, w))[pts.dofs] for w in pts.speeds_rad_s])
+    full = R.loop_quantities(R.full_loop(system), pts)
+
+    def measured(cl):
+        resp, sens = _dense_quantities(cl, pts, system)
+        lam = np.linalg.eigvals(cl.A(pts.speed_rad_s))
+        e_resp = max(_rel(r, f) for r, f in zip(resp, ref, strict=True))
+        e_sens = _rel(sens, full.sensitivity)
+        return max(R._eigen_error(lam, full.eigenvalues, pts), e_resp, e_sens)
+
+    assert measured(red.closed_loop) <= tol
+    parts = ModalParts.of(system, system.config.transient.max_mode_frequency_hz,
+                          force_dofs(system))  # fmt: skip
+    counts = R._mode_counts(parts.eigenvalues)
+    i = counts.index(rep.n_modes)
+    assert i > 0, "the static corrections alone already meet the tolerance"
+    smaller = build_closed_loop(system, basis=parts.basis(counts[i - 1]))
+    assert measured(smaller) > tol
+    fixed = ModalParts.of(system, 1e4, force_dofs(system))
+    assert rep.order < build_closed_loop(system, basis=fixed.basis(fixed.n_modes)).n_states
+
+
+def test_a_tighter_tolerance_keeps_more_modes():
+    """1e-2, 1e-3, 1e-4 on heavy_rotor_hemb: the order does not fall as the tolerance
+    tightens, and each report meets its own tolerance."""
+    system = ambopt.build_system(ambopt.load_config(ambopt.example_path("heavy_rotor_hemb")))
+    orders = []
+    with one_blas_thread():
+        for tol in (1e-2, 1e-3, 1e-4):
+            rep = R.modal_reduction(system, tolerance=tol).report
+            assert rep.passed and rep.max_error <= tol
+            orders.append(rep.order)
+    assert orders == sorted(orders) and orders[-1] > orders[0]
+
+
+@pytest.mark.parametrize("name", ROTORS)
+def test_balanced_truncation_obeys_its_hankel_bound(name):
+    """Balanced truncation of the closed loop at the operating speed: at every order whose
+    Hankel tail 2 Σ σ_i exceeds the round-off floor of the balanced realization (1e-8 of
+    σ₁), the largest singular value of G − G_r on 400 log-spaced frequencies and the in-band
+    eigenfrequencies stays below the bound; at one order the reduced model's frequency
+    response equals python-control's ``balred`` (SLICOT AB09AD, square-root method) to 1e-6
+    of ‖G‖ (both truncate the same balanced realization; their Gramian solvers differ)."""
+    control = pytest.importorskip("control")
+    pytest.importorskip("slycot")
+    import scipy.linalg as sla
+
+    system = ambopt.build_system(ambopt.load_config(ambopt.example_path(name)))
+    pts = R.check_set(system)
+    cl = R.full_loop(system)
+    A, (d, _) = sla.matrix_balance(cl.A(pts.speed_rad_s), permute=False, separate=True)
+    B = cl.Be / d[:, None]
+    C = cl.output("c")[0] * d[None, :]
+    with one_blas_thread():
+        Ab, Bb, Cb, hsv = R.balanced_realization(A, B, C)
+    lam = np.linalg.eigvals(A)
+    w = np.unique(np.concatenate([np.geomspace(2 * np.pi, pts.band_rad_s * 2, 400),
+                                  np.abs(lam.imag[np.abs(lam) < 2 * pts.band_rad_s])]))  # fmt: skip
+
+    def G(A_, B_, C_, x):
+        return C_ @ np.linalg.solve(1j * x * np.eye(A_.shape[0]) - A_, B_)
+
+    Gf = [G(A, B, C, x) for x in w]
+    checked = 0
+    for r in (4, 8, 12, 16, 24, 32, 48):
+        bound = 2 * hsv[r:].sum()
+        if bound < 1e-8 * hsv[0]:
+            continue
+        err = max(np.linalg.norm(G(Ab[:r, :r], Bb[:r], Cb[:, :r], x) - g, 2)
+                  for x, g in zip(w, Gf, strict=True))  # fmt: skip
+        assert err <= bound, (r, err, bound)
+        checked += 1
+    assert checked >= 5
+    r = 16
+    ref = control.balred(control.ss(A, B, C, 0), r, method="truncate")
+    diff = max(np.linalg.norm(G(Ab[:r, :r], Bb[:r], Cb[:, :r], x) - G(ref.A, ref.B, ref.C, x), 2)
+               for x in w)  # fmt: skip
+    assert diff < 1e-6 * hsv[0]
+
+
+def test_balanced_reduction_report():
+    """The tolerance-driven balanced truncation of homb_rotor: its errors meet the tolerance,
+    its measured H∞ error stays below its Hankel bound, and one order less fails."""
+    pytest.importorskip("slycot")
+    system = ambopt.build_system(ambopt.load_config(ambopt.example_path("heavy_rotor_hemb")))
+    with one_blas_thread():
+        rep = R.balanced_reduction(system, tolerance=1e-2).report
+    assert rep.passed and rep.max_error <= 1e-2
+    assert rep.hinf_error <= rep.hankel_bound
+    assert rep.tried[-1]["order"] == rep.order and rep.tried[-2]["max_error"] > 1e-2
+
+
+def test_results_json_reports_the_reduction():
+    """``analyze`` of a config with a transient writes the ``reduction`` section: the order
+    the fast path and the stability stage used, and its errors (all within tolerance)."""
+    cfg = ambopt.load_config(ambopt.example_path("homb_rotor"))
+    d = cfg.model_dump()
+    d["analysis"]["reduction"]["balanced"] = True
+    d["transient"]["levitation"] = None
+    d["transient"]["unbalance"] = None
+    d["transient"]["run_up"] = None
+    cfg = type(cfg).model_validate(d)
+    run = ambopt.pipeline.Run(cfg)
+    with one_blas_thread():
+        for name in ("geometry", "build", "stability"):
+            ambopt.pipeline.stage_named(name).run(run)
+    sec = run.results["reduction"]
+    assert sec["method"] == "modal" and sec["passed"]
+    assert sec["order"] == run.results["stability"]["n_states"]
+    assert max(sec["errors"].values()) <= sec["tolerance"]
+    assert sec["balanced"]["hinf_error"] <= sec["balanced"]["hankel_bound"]
+
+
+def test_balanced_truncation_without_slycot(monkeypatch):
+    """The scipy fallback (Bartels–Stewart Gramians, square roots of their eigen-
+    decompositions) gives the same Hankel singular values as SLICOT's Hammarling factors to
+    5e-5 of σ₁ (1.4e-5 measured: its factors carry about √ε ‖P‖ of error), and obeys the
+    Hankel bound at orders whose tail exceeds 1e-4 of σ₁ (the stated floor)."""
+    pytest.importorskip("slycot")
+    import sys
+
+    import scipy.linalg as sla
+
+    system = ambopt.build_system(ambopt.load_config(ambopt.example_path("heavy_rotor_hemb")))
+    pts = R.check_set(system)
+    cl = R.full_loop(system)
+    A, (d, _) = sla.matrix_balance(cl.A(pts.speed_rad_s), permute=False, separate=True)
+    B, C = cl.Be / d[:, None], cl.output("c")[0] * d[None, :]
+    with one_blas_thread():
+        *_, hsv_ref = R.balanced_realization(A, B, C)
+        monkeypatch.setitem(sys.modules, "slycot", None)  # the import now fails
+        Ab, Bb, Cb, hsv = R.balanced_realization(A, B, C)
+    assert np.max(np.abs(hsv[:40] - hsv_ref[:40])) < 5e-5 * hsv_ref[0]
+    w = np.geomspace(2 * np.pi, 2 * pts.band_rad_s, 300)
+    for r in (8, 16, 24):
+        bound = 2 * hsv[r:].sum()
+        assert bound > 1e-4 * hsv[0]
+        err = max(np.linalg.norm(C @ np.linalg.solve(1j * x * np.eye(A.shape[0]) - A, B)
+                                 - Cb[:, :r] @ np.linalg.solve(1j * x * np.eye(r) - Ab[:r, :r],
+                                                               Bb[:r]), 2) for x in w)  # fmt: skip
+        assert err <= bound
+
+
+def test_a_spillover_instability_above_the_band_is_not_missed():
+    """homb_rotor without its 0.5 % modal damping: the electronics' phase lag drives every
+    bending mode from 2.2 to 14.9 kHz unstable (Re λ up to +50 /s at 3.5 kHz, the config's
+    own note), above the 2 kHz band.  The eigenvalue check takes every unstable eigenvalue
+    of the full model: with modes allowed to 30 kHz the chosen reduction keeps them and
+    reproduces the largest real part to 1e-4; with the default 10 kHz cap no count can
+    hold the 11-15 kHz ones, the report says so (passed false), and the stability stage
+    still reports the design unstable from the full model's eigenvalues."""
+    cfg = ambopt.load_config(ambopt.example_path("homb_rotor"))
+    d = cfg.model_dump()
+    d["rotor"]["damping"] = {"model": "modal", "ratios": [0.0]}
+    for k in ("levitation", "unbalance", "run_up"):
+        d["transient"][k] = None
+    cfg = type(cfg).model_validate(d)
+    system = ambopt.build_system(cfg)
+    pts = R.check_set(system)
+    with one_blas_thread():
+        lam = np.linalg.eigvals(build_closed_loop(system).A(pts.speed_rad_s))
+        bad = lam[lam.real > 0]
+        assert bad.size and np.all(np.abs(bad) > pts.band_rad_s)
+        wide = R.modal_reduction(system, max_frequency_hz=3e4)
+        assert wide.report.passed
+        lr = np.linalg.eigvals(wide.closed_loop.A(pts.speed_rad_s))
+        assert lr.real.max() == pytest.approx(bad.real.max(), rel=1e-4)
+        rep = R.modal_reduction(system).report
+        assert not rep.passed
+        assert rep.full_max_real_part_per_s == pytest.approx(bad.real.max(), rel=1e-6)
+        run = ambopt.pipeline.Run(cfg)
+        for name in ("geometry", "build", "stability"):
+            ambopt.pipeline.stage_named(name).run(run)
+    assert not run.results["stability"]["stable"]
+    assert run.results["stability"]["max_real_part_per_s"] == pytest.approx(bad.real.max(),
+                                                                             rel=1e-6)  # fmt: skip
