@@ -170,11 +170,22 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
             bar = "#" * int(30 * done / max(total, 1))
             print(f"\r  [{bar:<30}] {done}/{total}", end="", file=sys.stderr, flush=True)
 
+    surrogate = (args.algorithm or prob.algorithm.name) == "surrogate"
+    if surrogate:
+        from .optimize.surrogate import default_budget
+
+        budget = prob.algorithm.surrogate.evaluations or default_budget(
+            args.population or prob.algorithm.population, gens
+        )
+
     def generation(info: dict) -> None:
         if tty:
             print("\r" + " " * 50 + "\r", end="", file=sys.stderr)
+        head = (f"iteration {info['generation'] - 1:3d}, {info['evaluations']}/{budget} true"
+                if surrogate else f"gen {info['generation']:4d}/{gens}: "
+                f"{info['evaluations']}")  # fmt: skip
         print(
-            f"gen {info['generation']:4d}/{gens}: {info['evaluations']} evaluations "
+            f"{head} evaluations "
             f"({info['computed']} computed), {info['feasible']} feasible, front "
             f"{info['front']}, hypervolume {info['hypervolume']:.4f}, {info['seconds']:.1f} s",
             flush=True,
@@ -257,7 +268,7 @@ def _parser() -> argparse.ArgumentParser:
     o.add_argument("--workers", type=int, help="local worker processes (default 1)")
     o.add_argument("--scheduler", help="Dask scheduler address (cluster runs)")
     o.add_argument("--seed", type=int)
-    o.add_argument("--algorithm", choices=["nsga2", "ncga"])
+    o.add_argument("--algorithm", choices=["nsga2", "ncga", "surrogate"])
     o.add_argument("--population", type=int)
     o.add_argument("--generations", type=int)
     o.set_defaults(func=_cmd_optimize)

@@ -57,6 +57,7 @@ __all__ = [
     "Derived",
     "ObjectiveSpec",
     "ProblemConfig",
+    "SurrogateConfig",
     "Variable",
     "load_problem",
     "lookup",
@@ -144,10 +145,28 @@ class ConstraintSpec(_Strict):
     scale: PosNum | None = None
 
 
+class SurrogateConfig(_Strict):
+    """Settings of the surrogate-assisted search (``[algorithm.surrogate]``; module
+    ``optimize.surrogate``).  ``evaluations`` is the budget of true evaluations (default a
+    tenth of population × generations); ``initial`` the Latin-hypercube design (default
+    11 d − 1 for d variables, Jones et al.'s rule, at most half the budget); ``batch``
+    the infill designs per iteration; ``inner_generations`` the NSGA-II generations on
+    the models per iteration; ``kappa`` the weight of the predicted standard deviation in
+    the optimistic infill prediction μ − κσ; ``max_train`` the designs the likelihood fit
+    uses (the best ranks)."""
+
+    evaluations: Annotated[int, _NUMBER, Field(ge=4, le=10**6)] | None = None
+    initial: Annotated[int, _NUMBER, Field(ge=2, le=10**5)] | None = None
+    batch: Annotated[int, _NUMBER, Field(ge=1, le=1000)] = 10
+    inner_generations: Annotated[int, _NUMBER, Field(ge=1, le=10000)] = 60
+    kappa: Annotated[float, _NUMBER, Field(ge=0, le=10, allow_inf_nan=False)] = 1.0
+    max_train: Annotated[int, _NUMBER, Field(ge=10, le=5000)] = 200
+
+
 class AlgorithmConfig(_Strict):
     """Search settings (the CLI may override population, generations, seed, name)."""
 
-    name: Literal["nsga2", "ncga"] = "nsga2"
+    name: Literal["nsga2", "ncga", "surrogate"] = "nsga2"
     population: Annotated[int, _NUMBER, Field(ge=4, le=10000)] = 60
     generations: Annotated[int, _NUMBER, Field(ge=1, le=100000)] = 150
     seed: Annotated[int, _NUMBER, Field(ge=0, le=2**32 - 1)] = 1
@@ -155,6 +174,7 @@ class AlgorithmConfig(_Strict):
     crossover_eta: Eta = 15.0
     mutation_eta: Eta = 20.0
     ncga_sort_noise: Frac = 0.1
+    surrogate: SurrogateConfig = SurrogateConfig()
 
 
 class ProblemConfig(_Strict):

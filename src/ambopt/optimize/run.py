@@ -434,6 +434,9 @@ def _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed, exi
         cv = np.array([max(float(e.cv), 0.0) for e in evs])
         return Z, cv
 
+    if name == "surrogate":
+        return _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, seed,
+                              t_start, on_generation)  # fmt: skip
     proxy = _Proxy(problem, batch)
     algo = _algorithm(problem, name, pop)
     algo.setup(proxy, seed=seed, termination=("n_gen", n_gen), verbose=False)
@@ -468,4 +471,65 @@ def _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed, exi
     cv = np.maximum(P.get("G")[:, 0], 0.0)
     store.set_meta("history", history)
     return RunResult(problem, X, Z, cv, evs, history, state["n_eval"], state["n_computed"],
+                     time.perf_counter() - t_start)  # fmt: skip
+
+
+def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, seed, t_start,
+                   on_generation) -> RunResult:  # fmt: skip
+    """The surrogate-assisted loop (``optimize.surrogate``) over the driver's store and
+    executor: each iteration's true evaluations go through ``batch`` (taken from the store
+    when a resumed run replays them), then a checkpoint row and one progress line."""
+    from .surrogate import default_budget, surrogate_search
+
+    a = problem.algorithm
+    sc = a.surrogate
+    if sc.evaluations is None:
+        sc = sc.model_copy(update={"evaluations": default_budget(pop, n_gen)})
+    lower = np.array([v.lower for v in problem.variables], dtype=float)
+    upper = np.array([v.upper for v in problem.variables], dtype=float)
+    n_obj = len(problem.objectives)
+
+    def evaluate(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        Z, cv = batch(X)
+        Z = Z.copy()
+        for i, e in enumerate(last["evals"]):  # NaN where a design did not reach an objective
+            for k in range(n_obj):
+                v = e.objectives[k] if k < len(e.objectives) else math.nan
+                if v is None or not math.isfinite(v):
+                    Z[i, k] = math.nan
+        return Z, cv
+
+    history: list[dict[str, Any]] = []
+
+    def on_iteration(it: int, arc) -> None:
+        Zs = np.where(np.isfinite(arc.Z), arc.Z, 2.0)
+        front = pareto_indices(Zs, arc.cv)
+        info = {
+            "generation": it + 1,
+            "evaluations": len(arc.U),
+            "computed": state["n_computed"],
+            "feasible": int(np.sum(arc.cv <= 0)),
+            "front": len(front),
+            "hypervolume": hypervolume(Zs, arc.cv, front=front),
+            "seconds": time.perf_counter() - t_start,
+        }
+        history.append(info)
+        store.checkpoint(info["generation"], {**info, "X": lower + arc.U * (upper - lower),
+                                              "Z": Zs, "cv": arc.cv})  # fmt: skip
+        state["gen"] = it + 2  # the generation the next evaluations are stored under
+        if on_generation:
+            on_generation(info)
+
+    state["gen"] = 1
+    cheap = evaluator.cheap_constraints if getattr(evaluator, "has_cheap_constraints",
+                                                   False) else None  # fmt: skip
+    arc = surrogate_search(lower, upper, n_obj, evaluate, sc, pop, seed, cheap=cheap,
+                           on_iteration=on_iteration)  # fmt: skip
+    X = lower + arc.U * (upper - lower)
+    keys = [design_key(x) for x in X]
+    have = store.get_many(keys)
+    evs = [have[k] for k in keys]
+    Z = np.where(np.isfinite(arc.Z), arc.Z, 2.0)
+    store.set_meta("history", history)
+    return RunResult(problem, X, Z, arc.cv, evs, history, state["n_eval"], state["n_computed"],
                      time.perf_counter() - t_start)  # fmt: skip

@@ -63,6 +63,17 @@ class AnalyticEvaluator:
         self.name = name
         self.delay_s = float(delay_s)
 
+    @property
+    def has_cheap_constraints(self) -> bool:
+        """Whether the problem has constraints (TNK's: analytic, cheap to evaluate)."""
+        return self.name == "tnk"
+
+    def cheap_constraints(self, X) -> np.ndarray:
+        """The constraints of designs X (rows), shape (n, c), ≤ 0 feasible: what a
+        surrogate search evaluates truly inside its inner search."""
+        return np.array([ANALYTIC[self.name][3](np.asarray(x, dtype=float))[1] for x in X],
+                        dtype=float).reshape(len(X), -1)  # fmt: skip
+
     def __call__(self, x) -> Evaluation:
         t0 = time.perf_counter()
         if self.delay_s:

@@ -1,0 +1,192 @@
+"""Surrogate-assisted search (``optimize.surrogate``): its parts against closed forms and
+independent implementations, the loop against NSGA-II on ZDT1 and TNK, and a killed run's
+resume."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ambopt.optimize.problem import load_problem
+from ambopt.optimize.run import make_evaluator, run_optimization
+from ambopt.optimize.surrogate import (
+    Kriging,
+    hypervolume_of,
+    latin_hypercube,
+    select_infill,
+)
+
+
+def _write(tmp: Path, title: str, base: str, surrogate: dict | None = None, **alg) -> Path:
+    lines = [f'name = "{title}"', f'base = "{base}"']
+    delay = alg.pop("delay_s", None)
+    if delay is not None:
+        lines += ["[overrides]", f"delay_s = {delay}"]
+    lines.append("[algorithm]")
+    lines += [f"{k} = {json.dumps(v)}" for k, v in alg.items()]
+    if surrogate:
+        lines.append("[algorithm.surrogate]")
+        lines += [f"{k} = {json.dumps(v)}" for k, v in surrogate.items()]
+    p = tmp / f"{title}.toml"
+    p.write_text("\n".join(lines) + "\n")
+    return p
+
+
+def test_latin_hypercube_fills_every_stratum_once():
+    """Each variable's range cut in n equal strata holds exactly one design; the same seed
+    gives the same sample."""
+    lo, hi = np.array([0.0, -2.0, 10.0]), np.array([1.0, 2.0, 30.0])
+    X = latin_hypercube(16, lo, hi, seed=5)
+    for j in range(3):
+        strata = np.floor((X[:, j] - lo[j]) / (hi[j] - lo[j]) * 16).astype(int)
+        assert sorted(strata) == list(range(16))
+    np.testing.assert_array_equal(X, latin_hypercube(16, lo, hi, seed=5))
+
+
+def test_hypervolume_of_matches_pymoo():
+    """The exact 2-D sweep equals pymoo's hypervolume on random fronts (to 1e-12), and a
+    point beyond the reference adds nothing."""
+    from pymoo.indicators.hv import HV
+
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        P = rng.random((rng.integers(1, 30), 2)) * 1.2
+        inside = P[np.all(P < 1.1, axis=1)]
+        ref = HV(ref_point=np.full(2, 1.1))(inside) if len(inside) else 0.0
+        assert hypervolume_of(P) == pytest.approx(ref, abs=1e-12)
+    assert hypervolume_of(np.array([[0.5, 0.5], [1.2, 0.0]])) == pytest.approx(0.36)
+
+
+def test_kriging_interpolates_and_knows_its_uncertainty():
+    """On a smooth 2-D function the model reproduces its 30 training values to 1e-3 of the
+    range, predicts 200 unseen points to 3 % of the range, and its standard deviation is
+    smallest at the data and largest away from them."""
+    rng = np.random.default_rng(1)
+    U = latin_hypercube(30, np.zeros(2), np.ones(2), seed=1)
+
+    def f(U):
+        return np.sin(3 * U[:, 0]) + 2 * U[:, 1] ** 2 + U[:, 0] * U[:, 1]
+
+    m = Kriging(2, seed=0).fit(U, f(U))
+    span = np.ptp(f(U))
+    assert np.max(np.abs(m.predict(U) - f(U))) < 1e-3 * span
+    V = rng.random((200, 2))
+    assert np.max(np.abs(m.predict(V) - f(V))) < 3e-2 * span
+    _, s_at = m.predict(U, std=True)
+    _, s_far = m.predict(np.array([[1.6, 1.6]]), std=True)
+    assert s_at.max() < s_far[0]
+
+
+def test_select_infill_prefers_the_largest_improvement_and_then_uncertainty():
+    """With a front {(0, 1), (1, 0)}: a candidate predicted at (0.4, 0.4) improves the
+    hypervolume most and is taken first; a dominated one is never taken while another
+    improves; ineligible ones never; with nothing left to improve, the most uncertain."""
+    front = np.array([[0.0, 1.0], [1.0, 0.0]])
+    mean = np.array([[0.4, 0.4], [0.8, 0.8], [0.2, 0.2], [0.5, 0.5]])
+    std = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.3, 0.3]])
+    eligible = np.array([True, True, False, True])
+    pick = select_infill(mean, std, eligible, front, q=3, kappa=0.0)
+    assert pick[0] == 0 and 2 not in pick
+    # after (0.4, 0.4) joins the front, (0.5, 0.5) and (0.8, 0.8) improve nothing: the
+    # uncertain one comes next
+    assert pick[1] == 3
+
+
+def _hv_nsga2_zdt1(tmp: Path) -> float:
+    prob, base = load_problem(_write(tmp, "zn", "analytic:zdt1", population=60,
+                                     generations=150, seed=1))  # fmt: skip
+    r = run_optimization(prob, make_evaluator(prob, base), tmp / "nsga2")
+    return r.history[-1]["hypervolume"]
+
+
+def test_surrogate_reaches_95_percent_of_nsga2_on_zdt1_with_a_tenth_of_its_evaluations(
+    tmp_path,
+):
+    """ZDT1 (30 variables): NSGA-II 60 × 150 (9000 evaluations) reaches a hypervolume of
+    0.851 (seed 1; reference point 1.1); the surrogate loop with a budget of 300 true
+    evaluations, a thirtieth, passes 95 % of it (measured: 0.863 at 300, 95 % first
+    passed at 210).  Every stored evaluation is one of the budget."""
+    hv_ga = _hv_nsga2_zdt1(tmp_path)
+    prob, base = load_problem(_write(tmp_path, "zs", "analytic:zdt1", {"evaluations": 300,
+                                     "batch": 20}, name="surrogate", population=60,
+                                     generations=150, seed=1))  # fmt: skip
+    r = run_optimization(prob, make_evaluator(prob, base), tmp_path / "sur")
+    assert r.n_computed == 300 and len(r.X) == 300
+    assert r.history[-1]["hypervolume"] >= 0.95 * hv_ga
+    hvs = [h["hypervolume"] for h in r.history]
+    assert hvs == sorted(hvs)  # an archive's hypervolume never falls
+
+
+def test_surrogate_on_tnk_keeps_its_constraints_true(tmp_path):
+    """TNK: the constraints are cheap and evaluated truly inside the inner search; with 150
+    true evaluations the front satisfies both and reaches 95 % of NSGA-II's 60 × 100
+    hypervolume (0.552)."""
+    prob, base = load_problem(_write(tmp_path, "ts", "analytic:tnk", {"evaluations": 150,
+                                     "batch": 10, "initial": 40}, name="surrogate",
+                                     population=40, generations=100, seed=2))  # fmt: skip
+    r = run_optimization(prob, make_evaluator(prob, base), tmp_path / "tnk")
+    assert r.history[-1]["hypervolume"] > 0.95 * 0.552
+    for i in r.front:
+        assert r.evaluations[i].feasible
+
+
+def _cli(*args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "ambopt", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)  # fmt: skip
+
+
+def _count(db: Path) -> int:
+    import sqlite3
+
+    with sqlite3.connect(str(db)) as con:
+        return int(con.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0])
+
+
+def _front(out: Path) -> list:
+    front = json.loads((out / "optimization.json").read_text())["front"]
+    return [(f["x"], f["objectives"]) for f in front]
+
+
+def test_a_killed_surrogate_run_resumes_to_the_same_front(tmp_path):
+    """SIGKILL in the middle of a surrogate run (after the design of experiments, inside
+    the infill iterations), then --resume: the resumed run replays the stored evaluations,
+    refits the same models and ends on the uninterrupted run's front; no stored evaluation
+    is computed again."""
+    prob = _write(tmp_path, "zk", "analytic:zdt1", {"evaluations": 80, "initial": 30,
+                  "batch": 10, "inner_generations": 20}, name="surrogate", population=20,
+                  generations=40, seed=4, delay_s=0.02)  # fmt: skip
+    full = tmp_path / "full"
+    p = _cli("optimize", str(prob), "--out", str(full))
+    assert p.wait(300) == 0, p.stderr.read()
+    cut = tmp_path / "cut"
+
+    def default_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    q = _cli("optimize", str(prob), "--out", str(cut), preexec_fn=default_sigint)
+    db = cut / "evaluations.sqlite"
+    t0 = time.time()
+    while time.time() - t0 < 200:
+        time.sleep(0.02)
+        try:
+            if db.exists() and _count(db) >= 55:
+                break
+        except Exception:
+            continue
+    q.send_signal(signal.SIGKILL)
+    q.communicate(timeout=30)
+    n_before = _count(db)
+    assert 55 <= n_before < 80
+    r = _cli("optimize", str(prob), "--out", str(cut), "--resume")
+    _out, err = r.communicate(timeout=300)
+    assert r.returncode == 0, err
+    assert _front(cut) == _front(full)
+    resumed = json.loads((cut / "optimization.json").read_text())["n_computed"]
+    assert n_before + resumed == 80
