@@ -514,8 +514,7 @@ def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, se
             "seconds": time.perf_counter() - t_start,
         }
         history.append(info)
-        store.checkpoint(info["generation"], {**info, "X": lower + arc.U * (upper - lower),
-                                              "Z": Zs, "cv": arc.cv})  # fmt: skip
+        store.checkpoint(info["generation"], {**info, "X": arc.X, "Z": Zs, "cv": arc.cv})
         state["gen"] = it + 2  # the generation the next evaluations are stored under
         if on_generation:
             on_generation(info)
@@ -525,7 +524,7 @@ def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, se
                                                    False) else None  # fmt: skip
     arc = surrogate_search(lower, upper, n_obj, evaluate, sc, pop, seed, cheap=cheap,
                            on_iteration=on_iteration)  # fmt: skip
-    X = lower + arc.U * (upper - lower)
+    X = arc.X
     keys = [design_key(x) for x in X]
     have = store.get_many(keys)
     evs = [have[k] for k in keys]

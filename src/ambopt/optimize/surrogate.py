@@ -247,9 +247,11 @@ def select_infill(
 
 @dataclass(frozen=True)
 class Archive:
-    """Every design evaluated so far: unit-cube inputs U, normalized objectives Z (NaN
-    where a design did not reach an objective) and constraint violations cv."""
+    """Every design evaluated so far: the designs X (the variables' units, exactly as
+    evaluated), their unit-cube inputs U, normalized objectives Z (NaN where a design did
+    not reach an objective) and constraint violations cv."""
 
+    X: NDArray
     U: NDArray
     Z: NDArray
     cv: NDArray
@@ -308,9 +310,6 @@ def surrogate_search(
     Archive
         Every design evaluated.
     """
-    from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.optimize import minimize
-
     from ..threads import one_blas_thread
 
     d = lower.size
@@ -320,7 +319,7 @@ def surrogate_search(
     rng = np.random.default_rng(seed)
     X = latin_hypercube(n0, lower, upper, seed)
     Z, cv = evaluate(X)
-    arc = Archive((X - lower) / span, Z, cv)
+    arc = Archive(X, (X - lower) / span, Z, cv)
     if on_iteration:
         on_iteration(0, arc)
     models = [Kriging(d, seed + 7 * k) for k in range(n_obj)]
@@ -331,60 +330,81 @@ def surrogate_search(
         it += 1
         q = min(int(settings.batch), budget - len(arc.U))
         with one_blas_thread():
-            train = _training_rows(arc.Z, arc.cv, int(settings.max_train))
-            for k, m in enumerate(models):
-                ok = np.isfinite(arc.Z[:, k])
-                rows = np.flatnonzero(ok)
-                m.fit(
-                    arc.U[rows], arc.Z[rows, k], np.searchsorted(rows, np.intersect1d(train, rows))
-                )
-            use_cv = bool(np.any(arc.cv > 0))
-            if use_cv:
-                cv_model.fit(arc.U, arc.cv, train)
-            n_con = (1 if use_cv else 0) + (cheap(X[:1]).shape[1] if cheap is not None else 0)
-
-            inner = _InnerProblem(models, cv_model if use_cv else None, cheap, lower, span,
-                                  n_con)  # fmt: skip
-            feas = arc.cv <= 0
-            done = np.all(np.isfinite(arc.Z), axis=1) & feas
-            init = arc.U[done][_nondominated(arc.Z[done])] if np.any(done) else arc.U[:0]
-            if prev is not None:
-                init = np.vstack([init, prev])
-            init = init[:population]
-            if len(init) < population:
-                init = np.vstack([init, rng.random((population - len(init), d))])
-            res = minimize(inner, NSGA2(pop_size=population, sampling=init),
-                           ("n_gen", int(settings.inner_generations)), seed=seed + it,
-                           verbose=False)  # fmt: skip
-            C = np.unique(res.pop.get("X"), axis=0)
-            prev = C
-            mean = np.empty((len(C), n_obj))
-            std = np.empty((len(C), n_obj))
-            for k, m in enumerate(models):
-                mean[:, k], std[:, k] = m.predict(C, std=True)
-            eligible = np.ones(len(C), dtype=bool)
-            if use_cv:
-                eligible &= cv_model.predict(C) <= 0.5
-            if cheap is not None:
-                eligible &= np.all(np.asarray(cheap(lower + C * span)) <= 0, axis=1)
-            dist = np.min(np.max(np.abs(C[:, None, :] - arc.U[None, :, :]), axis=2), axis=1)
-            fresh = dist > 1e-9
-            eligible &= fresh
-            if not np.any(eligible):  # nothing predicted feasible: the least violating
-                eligible = fresh.copy()
-            front = arc.Z[done][_nondominated(arc.Z[done])] if np.any(done) else arc.Z[:0]
-            pick = select_infill(mean, std, eligible, front, q, float(settings.kappa))
+            pick, C, prev = _iteration(arc, models, cv_model, cheap, lower, span, prev,
+                                       settings, population, seed + it, q, rng)  # fmt: skip
         if not pick:  # every candidate already evaluated: sample the box afresh
             Cn = rng.random((q, d))
         else:
             Cn = C[pick]
         Xn = lower + Cn * span
         Zn, cvn = evaluate(Xn)
-        arc = Archive(np.vstack([arc.U, Cn]), np.vstack([arc.Z, Zn]), np.concatenate([arc.cv, cvn]))
-        X = np.vstack([X, Xn])
+        arc = Archive(np.vstack([arc.X, Xn]), np.vstack([arc.U, Cn]), np.vstack([arc.Z, Zn]),
+                      np.concatenate([arc.cv, cvn]))  # fmt: skip
         if on_iteration:
             on_iteration(it, arc)
     return arc
+
+
+def _iteration(arc, models, cv_model, cheap, lower, span, prev, settings, population, seed,
+               q, rng):  # fmt: skip
+    """One iteration's model fits, inner search and infill choice: (picks, candidates, the
+    inner search's final population)."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.optimize import minimize
+
+    d = lower.size
+    n_obj = len(models)
+    train = _training_rows(arc.Z, arc.cv, int(settings.max_train))
+    rows_of = [np.flatnonzero(np.isfinite(arc.Z[:, k])) for k in range(n_obj)]
+    # the objectives are modelled once a few designs reach them; before, the search looks
+    # for the feasible region on the violation model alone
+    objectives = min(r.size for r in rows_of) >= 3
+    if objectives:
+        for k, (m, rows) in enumerate(zip(models, rows_of, strict=True)):
+            m.fit(arc.U[rows], arc.Z[rows, k], np.searchsorted(rows, np.intersect1d(train, rows)))
+    use_cv = bool(np.any(arc.cv > 0))
+    if use_cv:
+        cv_model.fit(arc.U, arc.cv, train)
+    n_cheap = cheap(lower[None, :]).shape[1] if cheap is not None else 0
+    if objectives:
+        inner = _InnerProblem(models, cv_model if use_cv else None, cheap, lower, span,
+                              (1 if use_cv else 0) + n_cheap)  # fmt: skip
+    else:
+        inner = _InnerProblem([cv_model], None, cheap, lower, span, n_cheap)
+    feas = arc.cv <= 0
+    done = np.all(np.isfinite(arc.Z), axis=1) & feas
+    init = arc.U[done][_nondominated(arc.Z[done])] if np.any(done) else arc.U[:0]
+    if not objectives:  # the least violating designs seed the search for feasibility
+        init = arc.U[np.argsort(arc.cv, kind="stable")[:population]]
+    if prev is not None:
+        init = np.vstack([init, prev])
+    init = init[:population]
+    if len(init) < population:
+        init = np.vstack([init, rng.random((population - len(init), d))])
+    res = minimize(inner, NSGA2(pop_size=population, sampling=init),
+                   ("n_gen", int(settings.inner_generations)), seed=seed,
+                   verbose=False)  # fmt: skip
+    C = np.unique(res.pop.get("X"), axis=0)
+    dist = np.min(np.max(np.abs(C[:, None, :] - arc.U[None, :, :]), axis=2), axis=1)
+    fresh = dist > 1e-9
+    if cheap is not None:
+        fresh_ok = fresh & np.all(np.asarray(cheap(lower + C * span)) <= 0, axis=1)
+        fresh = fresh_ok if np.any(fresh_ok) else fresh
+    if not objectives:
+        mu, sd = cv_model.predict(C, std=True)
+        order = np.argsort(mu - float(settings.kappa) * sd, kind="stable")
+        return [int(j) for j in order if fresh[j]][:q], C, C
+    mean = np.empty((len(C), n_obj))
+    std = np.empty((len(C), n_obj))
+    for k, m in enumerate(models):
+        mean[:, k], std[:, k] = m.predict(C, std=True)
+    eligible = fresh.copy()
+    if use_cv:
+        eligible &= cv_model.predict(C) <= 0.5
+    if not np.any(eligible):  # nothing predicted feasible: the fresh candidates
+        eligible = fresh.copy()
+    front = arc.Z[done][_nondominated(arc.Z[done])] if np.any(done) else arc.Z[:0]
+    return select_infill(mean, std, eligible, front, q, float(settings.kappa)), C, C
 
 
 class _InnerProblem(Problem):
