@@ -170,15 +170,17 @@ def test_balanced_truncation_obeys_its_hankel_bound(name):
 
 
 def test_balanced_reduction_report():
-    """The tolerance-driven balanced truncation of homb_rotor: its errors meet the tolerance,
-    its measured H∞ error stays below its Hankel bound, and one order less fails."""
+    """The tolerance-driven balanced truncation of heavy_rotor_hemb at 1e-2: its errors meet
+    the tolerance, its measured H∞ error stays below its Hankel bound, and one order less
+    fails."""
     pytest.importorskip("slycot")
     system = ambopt.build_system(ambopt.load_config(ambopt.example_path("heavy_rotor_hemb")))
     with one_blas_thread():
         rep = R.balanced_reduction(system, tolerance=1e-2).report
     assert rep.passed and rep.max_error <= 1e-2
     assert rep.hinf_error <= rep.hankel_bound
-    assert rep.tried[-1]["order"] == rep.order and rep.tried[-2]["max_error"] > 1e-2
+    assert len(rep.tried) >= 2 and rep.tried[-1]["order"] == rep.order
+    assert rep.tried[-2]["order"] == rep.order - 1 and rep.tried[-2]["max_error"] > 1e-2
 
 
 def test_results_json_reports_the_reduction():

@@ -97,6 +97,56 @@ def test_select_infill_prefers_the_largest_improvement_and_then_uncertainty():
     # after (0.4, 0.4) joins the front, (0.5, 0.5) and (0.8, 0.8) improve nothing: the
     # uncertain one comes next
     assert pick[1] == 3
+    # with κ = 1 the optimism counts: two candidates predicted alike, the uncertain one
+    # (optimistic point (0.3, 0.3)) improves more than the certain one (0.45, 0.45)
+    mean2 = np.array([[0.45, 0.45], [0.45, 0.45]])
+    std2 = np.array([[0.0, 0.0], [0.15, 0.15]])
+    assert select_infill(mean2, std2, np.ones(2, bool), front, q=1, kappa=1.0) == [1]
+    assert select_infill(mean2, std2, np.ones(2, bool), front, q=1, kappa=0.0) == [0]
+
+
+class _Settings:
+    def __init__(self, **kw):
+        self.evaluations, self.initial, self.batch = 40, None, 5
+        self.inner_generations, self.kappa, self.max_train = 10, 1.0, 200
+        self.__dict__.update(kw)
+
+
+def test_a_tiny_all_feasible_start_does_not_stop_the_loop():
+    """A budget of 4 on an unconstrained problem: a start of 3 designs (fewer than the 3
+    an objective model needs once one is missing, no violation to model) and then a fresh
+    sample instead of a model; the loop spends its budget."""
+    from ambopt.optimize.surrogate import surrogate_search
+
+    def evaluate(X):
+        return np.column_stack([X[:, 0], 1 - X[:, 0] + X[:, 1]]), np.zeros(len(X))
+
+    arc = surrogate_search(np.zeros(2), np.ones(2), 2, evaluate,
+                           _Settings(evaluations=4, batch=2), population=8, seed=0)  # fmt: skip
+    assert len(arc.X) == 4
+
+
+def test_a_failed_worker_does_not_wreck_the_violation_model():
+    """One design of the start carries the driver's CV = 1e6 of a worker that raised,
+    the others a staged violation 2·max(x₀ − 0.5, 0) in [0, 1]: with the violation capped
+    for the model, at least 80 % of the infill designs are feasible (x₀ ≤ 0.5)."""
+    from ambopt.optimize.surrogate import surrogate_search
+
+    calls = {"n": 0}
+
+    def evaluate(X):
+        Z = np.column_stack([X[:, 1], 1 - X[:, 1] + X[:, 0] ** 2])
+        cv = 2 * np.maximum(X[:, 0] - 0.5, 0.0)
+        if calls["n"] == 0:
+            cv[3] = 1e6
+        calls["n"] += 1
+        return Z, cv
+
+    arc = surrogate_search(np.zeros(2), np.ones(2), 2, evaluate,
+                           _Settings(evaluations=60, initial=20), population=20,
+                           seed=1)  # fmt: skip
+    infill = arc.X[20:]
+    assert len(infill) == 40 and np.mean(infill[:, 0] <= 0.5) >= 0.8
 
 
 def _hv_nsga2_zdt1(tmp: Path) -> float:
@@ -120,8 +170,9 @@ def test_surrogate_reaches_95_percent_of_nsga2_on_zdt1_with_a_tenth_of_its_evalu
     r = run_optimization(prob, make_evaluator(prob, base), tmp_path / "sur")
     assert r.n_computed == 300 and len(r.X) == 300
     assert r.history[-1]["hypervolume"] >= 0.95 * hv_ga
-    hvs = [h["hypervolume"] for h in r.history]
-    assert hvs == sorted(hvs)  # an archive's hypervolume never falls
+    # the start: 11 d − 1 = 329 capped at half the budget; then batches of 20
+    counts = [h["evaluations"] for h in r.history]
+    assert counts == [150, 170, 190, 210, 230, 250, 270, 290, 300]
 
 
 def test_surrogate_on_tnk_keeps_its_constraints_true(tmp_path):

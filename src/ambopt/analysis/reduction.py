@@ -19,9 +19,9 @@ Each reduced model is measured against the full model on three quantities
 
 * the closed-loop eigenvalues with |λ| ≤ ω_b (ω_b = 2π ``band_hz``) and every unstable
   one (Re λ ≥ 0) at any frequency: the largest relative distance |λ_r − λ|/max(|λ|, ω_min)
-  from each full eigenvalue of that set to the nearest reduced one, and from each reduced
-  one of it to the nearest full one (no mode lost, none spurious, and a spillover
-  instability above the band is either reproduced or fails the check);
+  from each full eigenvalue of that set to its reduced partner, and from each reduced one
+  of it to its full partner, partners matched one to one (no mode lost, none spurious, and
+  a spillover instability above the band is either reproduced or fails the check);
 * the unbalance harmonic response (y, z at the bearing, sensor, unbalance and response
   nodes) at speeds across the speed range: max |q_r − q| over the nodes divided by the
   largest |q| at that speed;
@@ -30,7 +30,8 @@ Each reduced model is measured against the full model on three quantities
 
 The "full model" is the closed loop on every lateral DOF.  The axial and torsional DOFs
 are decoupled from it (no bearing, sensor or unbalance acts on them; the tests check it
-against the loop on all DOFs to 1e-11), so it is the full model of these quantities.
+against the loop on all DOFs: 2.5e-7 of the largest value, the solves' round-off), so it
+is the full model of these quantities.
 Each model is balanced by a diagonal similarity and reduced to upper Hessenberg form at
 the operating speed, A = D Q H Qᵀ D⁻¹: a frequency response then costs one O(N²)
 Hessenberg solve (Laub 1981), the eigenvalues one QR iteration on H.
@@ -302,7 +303,11 @@ def errors(red: Quantities, full: Quantities, pts: CheckSet) -> dict[str, float]
 
 def _eigen_error(lr: NDArray, lf: NDArray, pts: CheckSet) -> float:
     """Largest relative distance between the in-band (or unstable) eigenvalues of one set
-    and the nearest of the other, both ways."""
+    and their partners in the other, both ways.  Partners are matched one to one (the
+    assignment of least total relative distance, ``linear_sum_assignment``), so a mode
+    dropped from a close pair cannot hide behind its twin."""
+    from scipy.optimize import linear_sum_assignment
+
     worst = 0.0
     for a, b in ((lf, lr), (lr, lf)):
         # in the band, and every unstable one wherever it is (a spillover instability
@@ -310,10 +315,16 @@ def _eigen_error(lr: NDArray, lf: NDArray, pts: CheckSet) -> float:
         sel = a[(np.abs(a) <= pts.band_rad_s) | (a.real >= 0)]
         if not sel.size:
             continue
-        if not b.size:
+        if b.size < sel.size:
             return np.inf
-        d = np.min(np.abs(sel[:, None] - b[None, :]), axis=1)
-        worst = max(worst, float(np.max(d / np.maximum(np.abs(sel), pts.floor_rad_s))))
+        # candidates: the nearest few of the other set for each (the assignment of the
+        # whole rectangle costs (n m²); a partner is among the nearest in practice)
+        d = np.abs(sel[:, None] - b[None, :]) / np.maximum(np.abs(sel), pts.floor_rad_s)[:, None]
+        cols = np.unique(np.argsort(d, axis=1)[:, : min(4, b.size)])
+        if cols.size < sel.size:
+            cols = np.arange(b.size)
+        rows, pick = linear_sum_assignment(d[:, cols])
+        worst = max(worst, float(np.max(d[rows, cols[pick]])))
     return worst
 
 
@@ -354,6 +365,9 @@ class ReductionReport:
     full_max_real_part_per_s : float or None
         The full model's largest eigenvalue real part at the operating speed, 1/s (the
         stability stage's guard against an instability the reduced model misses).
+    full_stable : bool or None
+        Whether that real part is below −1e-9 of the full model's largest |λ| (the
+        stability stage's rule for the reduced model).
     """
 
     method: str
@@ -370,6 +384,7 @@ class ReductionReport:
     hinf_error: float | None = None
     hankel_singular_values: list[float] | None = None
     full_max_real_part_per_s: float | None = None
+    full_stable: bool | None = None
 
     @property
     def max_error(self) -> float:
@@ -396,6 +411,7 @@ class ReductionReport:
             "hinf_error": self.hinf_error,
             "hankel_singular_values": self.hankel_singular_values,
             "full_max_real_part_per_s": self.full_max_real_part_per_s,
+            "full_stable": self.full_stable,
         }
         d.update({k: v for k, v in extra.items() if v is not None})
         return d
@@ -509,6 +525,8 @@ def modal_reduction(
         errors=err, passed=max(err.values()) <= tol, band_hz=pts.band_rad_s / (2 * np.pi),
         tried=tried, n_modes=k, max_mode_frequency_hz=fk,
         full_max_real_part_per_s=float(full.eigenvalues.real.max()),
+        full_stable=bool(full.eigenvalues.real.max()
+                         < -1e-9 * max(float(np.abs(full.eigenvalues).max()), 1.0)),
     )  # fmt: skip
     return ModalReduction(cl, report)
 

@@ -31,9 +31,10 @@ class ReductionConfig(_Strict):
     Its order is the smallest whose errors against the full model all meet ``tolerance``:
     the closed-loop eigenvalues with |λ| ≤ 2π ``band_hz`` (relative), the unbalance
     harmonic response at the bearing, sensor, unbalance and response nodes over
-    ``n_speeds`` speeds of the speed range (relative to the largest amplitude at each
-    speed), and the sensitivity functions on ``n_frequencies`` log-spaced frequencies up
-    to ``band_hz`` (relative to their peak).  ``auto = false`` keeps every lateral mode
+    ``n_speeds`` speeds of the speed range plus the operating speed (``n_speeds = 1``:
+    the operating speed alone; relative to the largest amplitude at each speed), and the
+    sensitivity functions on ``n_frequencies`` log-spaced frequencies up to ``band_hz``
+    (relative to their peak).  ``auto = false`` keeps every lateral mode
     up to ``transient.max_mode_frequency_hz`` without a check (the behaviour before the
     error control).  ``balanced = true`` also reports a balanced truncation of the whole
     closed loop at the operating speed, with its Hankel-singular-value bound.

@@ -349,19 +349,30 @@ def run_optimization(
         store.close()
 
 
-def run_settings(problem: ProblemConfig, evaluator, name: str, pop: int, seed: int) -> dict:
+def run_settings(
+    problem: ProblemConfig, evaluator, name: str, pop: int, seed: int, generations: int = 1
+) -> dict:
     """What identifies a run: a resume must find all of it unchanged.  The base config
     enters by the SHA-256 of its content (with the problem's overrides), so that editing
     it between a kill and ``--resume`` cannot mix two models in one store; the ambopt
     version, because a new version may compute other numbers.  The generation count is
     not in it: a resume may extend a run (the seeded search replays the same
-    generations first)."""
+    generations first); a surrogate run's start size is, which the generation count
+    sets only when the start would be the whole default budget."""
     from .. import __version__
 
     fingerprint = getattr(evaluator, "fingerprint", None)
-    return {"problem": problem.model_dump(mode="json"), "algorithm": name,
-            "population": pop, "seed": seed, "ambopt_version": __version__,
-            **(fingerprint() if callable(fingerprint) else {})}  # fmt: skip
+    out = {"problem": problem.model_dump(mode="json"), "algorithm": name,
+           "population": pop, "seed": seed, "ambopt_version": __version__,
+           **(fingerprint() if callable(fingerprint) else {})}  # fmt: skip
+    if name == "surrogate":  # its start's size: a resume must replay the same one
+        from .surrogate import default_budget, initial_size
+
+        sc = problem.algorithm.surrogate
+        budget = sc.evaluations or default_budget(pop, generations)
+        out["surrogate_initial"] = initial_size(sc.model_copy(update={"evaluations": budget}),
+                                                len(problem.variables))  # fmt: skip
+    return out
 
 
 def settings_differences(old: dict, new: dict) -> list[str]:
@@ -386,7 +397,7 @@ def _short(v: Any) -> str:
 
 def _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed, existed,
          on_progress, on_generation) -> RunResult:  # fmt: skip
-    settings = run_settings(problem, evaluator, name, pop, seed)
+    settings = run_settings(problem, evaluator, name, pop, seed, n_gen)
     old = store.meta("settings")
     if existed and old is None:
         raise StoreError(f"{store.path}: no run settings in it (an emptied or foreign store); "

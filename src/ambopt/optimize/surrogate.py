@@ -258,8 +258,9 @@ class Archive:
 
 
 def _training_rows(Z: NDArray, cv: NDArray, n: int) -> NDArray:
-    """At most ``n`` rows for a likelihood fit: the best non-domination ranks (feasible
-    first, then by violation), so the model is most faithful near the front."""
+    """At most ``n`` rows for a likelihood fit: the best ranks of a non-dominated sort on
+    the objectives and the violation together (a missing objective counts as 1e3), so the
+    model is most faithful near the front and the feasibility boundary."""
     from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
     if len(Z) <= n:
@@ -315,7 +316,7 @@ def surrogate_search(
     d = lower.size
     span = upper - lower
     budget = int(settings.evaluations)
-    n0 = min(int(settings.initial or 11 * d - 1), max(budget // 2, 2))
+    n0 = initial_size(settings, d)
     rng = np.random.default_rng(seed)
     X = latin_hypercube(n0, lower, upper, seed)
     Z, cv = evaluate(X)
@@ -364,7 +365,14 @@ def _iteration(arc, models, cv_model, cheap, lower, span, prev, settings, popula
             m.fit(arc.U[rows], arc.Z[rows, k], np.searchsorted(rows, np.intersect1d(train, rows)))
     use_cv = bool(np.any(arc.cv > 0))
     if use_cv:
-        cv_model.fit(arc.U, arc.cv, train)
+        # a design whose worker raised carries CV = 1e6 (the driver's mark), far above any
+        # staged violation (at most the number of stages): cap it there, or that one
+        # value would set the standardized model's scale
+        staged = arc.cv[arc.cv < 1e3]
+        cap = 1.0 + (float(staged.max()) if staged.size else 1.0)
+        cv_model.fit(arc.U, np.minimum(arc.cv, cap), train)
+    if not objectives and not use_cv:  # nothing to model yet: the caller samples afresh
+        return [], arc.U[:0], prev
     n_cheap = cheap(lower[None, :]).shape[1] if cheap is not None else 0
     if objectives:
         inner = _InnerProblem(models, cv_model if use_cv else None, cheap, lower, span,
@@ -434,6 +442,27 @@ def _nondominated(Z: NDArray) -> NDArray:
     if not len(Z):
         return np.zeros(0, dtype=int)
     return np.atleast_1d(NonDominatedSorting().do(Z, only_non_dominated_front=True))
+
+
+def initial_size(settings: Any, d: int) -> int:
+    """Designs of the Latin-hypercube start: ``settings.initial``, default 11 d − 1 (Jones,
+    Schonlau & Welch 1998), at most half of ``settings.evaluations`` (the other half for
+    the infill), at least 3.  The run's settings record it, so a resume whose budget
+    would change it is refused rather than replaying another start.
+
+    Parameters
+    ----------
+    settings : SurrogateConfig
+        The surrogate settings (``evaluations`` resolved).
+    d : int
+        Number of variables.
+
+    Returns
+    -------
+    int
+        The start's size.
+    """
+    return max(min(int(settings.initial or 11 * d - 1), int(settings.evaluations) // 2), 3)
 
 
 def default_budget(population: int, generations: int) -> int:

@@ -62,12 +62,14 @@ def _stability(run: Run) -> None:
         if has_loops(system):
             plant = run.plant(phase)
             out[phase] = reduced_stability(system, plant)
-            full_re = getattr(plant.reduction, "full_max_real_part_per_s", None)
-            if full_re is not None and full_re > out[phase]["max_real_part_per_s"]:
+            rep = plant.reduction
+            if rep is not None and rep.full_max_real_part_per_s is not None:
                 # the error check solved the full model: an instability the reduced one
                 # misses (a spillover above its modes) still makes the design unstable
-                out[phase]["max_real_part_per_s"] = full_re
-                out[phase]["stable"] = bool(out[phase]["stable"] and full_re < 0)
+                sec_p = out[phase]
+                sec_p["max_real_part_per_s"] = max(sec_p["max_real_part_per_s"],
+                                                   rep.full_max_real_part_per_s)  # fmt: skip
+                sec_p["stable"] = bool(sec_p["stable"] and rep.full_stable)
         else:  # no loop: the bearings' linear coefficients, the full modal analysis
             from ..analysis.modal import modal_analysis
 
@@ -112,8 +114,9 @@ def _reduction(run: Run) -> None:
 
         try:
             sec["balanced"] = balanced_reduction(run.system()).report.to_dict()
-        except ValueError as exc:  # an unstable loop has no balanced truncation
-            sec["balanced"] = {"skipped": str(exc)}
+        except Exception as exc:  # an unstable loop, a Lyapunov solve that fails: the
+            # balanced report is for information and must not fail the stage
+            sec["balanced"] = {"skipped": f"{type(exc).__name__}: {exc}"}
     run.results["reduction"] = sec
 
 
