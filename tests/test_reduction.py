@@ -267,3 +267,23 @@ def test_a_spillover_instability_above_the_band_is_not_missed():
     assert not run.results["stability"]["stable"]
     assert run.results["stability"]["max_real_part_per_s"] == pytest.approx(bad.real.max(),
                                                                              rel=1e-6)  # fmt: skip
+
+
+def test_a_dropped_twin_of_a_close_pair_fails_the_eigenvalue_check():
+    """Partners are matched one to one: a reduced model that keeps one of two eigenvalues
+    1e-5 apart (an anisotropic pair) and has nothing else near them fails the check, where
+    a nearest-neighbour distance would pass it at 1e-5."""
+    pts = R.CheckSet(0.0, 1e4, 2 * np.pi, np.zeros(0), np.zeros(0, int), np.zeros(0))
+    pair = np.array([-10 + 1000j, -10 + 1000.01j])
+    far = np.array([-50 + 9000j])
+    full = np.concatenate([pair, pair.conj(), far, far.conj()])
+    kept_one = np.concatenate([pair[:1], pair[:1].conj(), far, far.conj()])
+    assert R._eigen_error(full, full, pts) == 0.0
+    assert R._eigen_error(kept_one, full, pts) > 1.0  # fewer eigenvalues: inf
+    # as many eigenvalues, the twin's place taken by a spurious one at 5 kHz: a nearest
+    # neighbour would match both twins to the kept one (1e-5); one to one cannot
+    spurious = np.array([-10 + 5000j])
+    same_count = np.concatenate([kept_one, spurious, spurious.conj()])
+    assert R._eigen_error(same_count, full, pts) > 1.0
+    shifted = full * (1 + 1e-6)
+    assert R._eigen_error(shifted, full, pts) == pytest.approx(1e-6, rel=1e-3)
