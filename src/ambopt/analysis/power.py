@@ -35,6 +35,7 @@ import numpy as np
 from .. import losses as L
 from ..config.schema import CoreLossConfig, LossesConfig, ThermalConfig
 from ..config.units import STANDARD_GRAVITY
+from ..rotor.assembly import lateral_dofs
 from ..thermal import Boundary, SectorGeometry, gap_h, mesh_sector, solve_sector
 from ..thermal.fem import ThermalSolution
 from ..thermal.fem import summary as thermal_summary
@@ -153,7 +154,7 @@ def _static_deflection(system) -> np.ndarray:
     for sl in cfg.static_loads:
         f[6 * (sl.node - 1) + 1] += sl.force_N[0]
         f[6 * (sl.node - 1) + 2] += sl.force_N[1]
-    lat = np.sort(np.concatenate([np.arange(k, n, 6) for k in (1, 2, 4, 5)]))
+    lat = lateral_dofs(n)
     K = system.K.tocsr()[lat][:, lat].tocsc()
     x = np.zeros(n)
     x[lat] = spla.spsolve(K, f[lat])

@@ -47,6 +47,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ..jit import jit
+from ..rotor.assembly import lateral_dofs
 from ..system.closed_loop import ClosedLoop, build_closed_loop, loop_electronics
 from ..system.model import System
 from .harmonic import _forces
@@ -262,7 +263,7 @@ def full_loop(system: System, electronics: Any = None) -> ClosedLoop:
         The loop in the coordinates q = S η, S the selection of the lateral DOFs.
     """
     n = system.n_dof
-    lat = np.sort(np.concatenate([np.arange(k, n, 6) for k in (1, 2, 4, 5)]))
+    lat = lateral_dofs(n)
     S = np.zeros((n, lat.size))
     S[lat, np.arange(lat.size)] = 1.0
     return build_closed_loop(system, basis=S, electronics=electronics)

@@ -16,9 +16,34 @@ from ..config.schema import Disk, RotorConfig, SystemConfig
 from . import elements as el
 from .damping import damping_matrix
 
-__all__ = ["DOF", "DiskProps", "RotorModel", "assemble", "build_rotor", "disk_props"]
+__all__ = [
+    "DOF",
+    "DiskProps",
+    "RotorModel",
+    "assemble",
+    "build_rotor",
+    "disk_props",
+    "lateral_dofs",
+]
 
 DOF = {"x": 0, "y": 1, "z": 2, "tx": 3, "ty": 4, "tz": 5}
+
+
+def lateral_dofs(n_dof: int) -> NDArray:
+    """The lateral DOFs (y, z, θ_y, θ_z of every node), ascending.
+
+    Parameters
+    ----------
+    n_dof : int
+        DOFs of the model (6 per node).
+
+    Returns
+    -------
+    ndarray of int
+        Their 0-based indices.
+    """
+    ks = (DOF["y"], DOF["z"], DOF["ty"], DOF["tz"])
+    return np.sort(np.concatenate([np.arange(k, n_dof, 6) for k in ks]))
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.sparse import csgraph
 
+from ...rotor.assembly import lateral_dofs
 from ...system.model import System
 from .plant import TransientPlant, _mechanical_only, build_plant
 
@@ -76,7 +77,7 @@ class ModalParts:
     def of(cls, system: System, max_frequency_hz: float, force_dofs: list[int]) -> ModalParts:
         """The modes up to ``max_frequency_hz`` (Hz) and the corrections at ``force_dofs``."""
         n = system.n_dof
-        lat = np.sort(np.concatenate([np.arange(k, n, 6) for k in (1, 2, 4, 5)]))
+        lat = lateral_dofs(n)
         Ms = sp.csr_matrix(system.M)[lat][:, lat]
         Ks = sp.csr_matrix(system.K)[lat][:, lat]
         Ks = 0.5 * (Ks + Ks.T)
