@@ -91,3 +91,40 @@ def test_commutes_against_the_dense_product():
         Y[0, 2] += 1e-9 * np.abs(X).max()
         assert np.abs(P @ Y - Y @ P).max() > 0
         assert not commutes(sp.csr_matrix(Y), S)
+
+
+@pytest.mark.parametrize(("elements", "rpm"), [(6, 0.0), (6, 4000.0), (24, 4000.0)])
+def test_isotropic_rotor_modes_from_the_half_size_problem(elements, rpm):
+    """The lateral modes of the Friswell rotor (isotropic bearings) from the complex
+    problem of half the order, against LAPACK's real problem of the same matrices:
+    matched one to one, the eigenvalues agree to 1e-10 of |λ| (both backward stable on
+    well-separated or exactly double roots; measured 7e-13 at 6 elements, 6e-11 at 24),
+    and each vector solves (K + λD + λ²M) q = 0 with a residual at most 10× LAPACK's
+    largest.  With one bearing stiffer in z the rotor is not isotropic: None."""
+    from test_gyroscopic import friswell_refined
+
+    from ambopt.analysis import modal as Mo
+
+    s = ambopt.build_system(friswell_refined(elements))
+    D = s.C + rpm * np.pi / 30 * s.G
+    lat = Mo._dof_groups(s.n_dof, (s.M, D, s.K))[0]
+    sub = [X.toarray()[np.ix_(lat, lat)] for X in (s.M, D, s.K)]
+    g = Mo._velocity_scale(s.M, s.K)
+    with one_blas_thread():
+        ref, vref = Mo._dense_eig(*sub, g)
+        lam, vec = Mo._isotropic_eig(*sub, g, lat)
+    assert lam.size == ref.size == 2 * lat.size
+    d = np.abs(lam[:, None] - ref[None, :])
+    rows, cols = linear_sum_assignment(d / np.maximum(np.abs(ref), 1.0)[None, :])
+    assert np.all(d[rows, cols] <= 1e-10 * np.abs(ref[cols]))
+    M, Dm, K = sub
+
+    def residual(x, q):
+        r = np.linalg.norm((K + x * Dm + x * x * M) @ q)
+        return r / (np.linalg.norm(K @ q) + abs(x) ** 2 * np.linalg.norm(M @ q))
+
+    worst = max(residual(x, q) for x, q in zip(ref, vref.T, strict=True))
+    assert max(residual(x, q) for x, q in zip(lam, vec.T, strict=True)) <= 10 * worst
+    K2 = K.copy()
+    K2[1, 1] *= 1.5  # the first node's z stiffness
+    assert Mo._isotropic_eig(M, Dm, K2, g, lat) is None

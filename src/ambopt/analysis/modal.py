@@ -21,11 +21,14 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 
+from ..rotor.assembly import submatrix
 from ..system.closed_loop import ClosedLoop, build_closed_loop, has_loops
 from ..system.model import System
 from .isotropy import (
     SignedPermutation,
     commutes,
+    complex_half,
+    lateral_pairs,
     loop_channels,
     mirror,
     mirror_sets,
@@ -158,17 +161,53 @@ def _dense_eig(M, D, K, g: float | None = None) -> tuple[NDArray, NDArray]:
     # Standard form of x = [q, q̇/γ] with M⁻¹ when M is well conditioned; generalized
     # otherwise.  The velocity scaling makes the lowest eigenvalues of the shipped rotors
     # 100× more accurate (6e-11 against 9e-9 of Newton-refined ones, tests).
-    try:
-        cho = sla.cho_factor(Md)
-        MiK = sla.cho_solve(cho, Kd)
-        MiD = sla.cho_solve(cho, Dd)
-        A = np.block([[np.zeros((n, n)), g * np.eye(n)], [-MiK / g, -MiD]])
+    A = _standard_form(Md, Dd, Kd, g)
+    if A is not None:
         lam, vec = sla.eig(A)
-    except np.linalg.LinAlgError:
+    else:
         A = np.block([[np.zeros((n, n)), g * np.eye(n)], [-Kd / g, -Dd]])
         B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), Md]])
         lam, vec = sla.eig(A, B)
     return lam, vec[:n]
+
+
+def _standard_form(M: NDArray, D: NDArray, K: NDArray, g: float) -> NDArray | None:
+    """A of ẋ = A x for x = [q, q̇/γ] (dense, 2n × 2n), or None when M has no Cholesky
+    factor."""
+    n = M.shape[0]
+    try:
+        cho = sla.cho_factor(M)
+    except np.linalg.LinAlgError:
+        return None
+    MiK = sla.cho_solve(cho, K)
+    MiD = sla.cho_solve(cho, D)
+    return np.block([[np.zeros((n, n)), g * np.eye(n)], [-MiK / g, -MiD]])
+
+
+def _isotropic_eig(M: NDArray, D: NDArray, K: NDArray, g: float, dofs: NDArray) -> tuple | None:
+    """`_dense_eig` of the lateral DOFs ``dofs`` of an isotropic rotor from the complex
+    problem of half the order (`analysis.isotropy`), or None when they are not isotropic
+    (or M has no Cholesky factor).
+
+    With J's pairs (a, b) of the states [q, q̇/γ], A_c = A[a, a] + i A[b, a]; its
+    eigenpair (λ, w) is A's with x[a] = w, x[b] = −i w (J x = i x), and the conjugate
+    pair (λ̄, x̄) is the other half of A's spectrum.  At 28 lateral DOFs the solve takes
+    a third of the real one's time."""
+    q = lateral_pairs(dofs)
+    A = _standard_form(M, D, K, g) if q is not None else None
+    if A is None:
+        return None
+    a, b = q
+    n = M.shape[0]
+    Ac = complex_half(A, np.concatenate([a, n + a]), np.concatenate([b, n + b]))
+    if Ac is None:
+        return None
+    lam, W = sla.eig(Ac)
+    V = np.empty((n, 2 * n), dtype=complex)
+    V[a, :n] = W[: a.size]
+    V[b, :n] = -1j * W[: a.size]
+    V[:, n:] = V[:, :n].conj()
+    return np.concatenate([lam, lam.conj()]), V
 
 
 # DOF kinds of a 6-DOF node (axial, y, z, torsion, θy, θz): 0 lateral, 1 axial, 2 torsion
@@ -187,33 +226,10 @@ def _dof_groups(n: int, mats: tuple) -> list[NDArray] | None:
         return None
     label = np.tile(_KIND_OF_DOF, n // 6)
     for A in mats:
-        c = sp.coo_matrix(A)
-        if np.any((label[c.row] != label[c.col]) & (c.data != 0)):
+        row, col, data = _entries(A)
+        if np.any((label[row] != label[col]) & (data != 0)):
             return None
     return [np.flatnonzero(label == k) for k in (0, 1, 2)]
-
-
-def _submatrix(X: Any, idx: NDArray, dense: bool = False) -> Any:
-    """X[idx][:, idx] for sorted ``idx``, as a dense array or CSR, in one pass over the
-    entries of a CSR X (a third of the time of scipy's two fancy-indexing steps)."""
-    if not sp.issparse(X):
-        return np.asarray(X)[np.ix_(idx, idx)]
-    X = sp.csr_matrix(X)
-    if not X.has_canonical_format:  # on a copy: sp.csr_matrix shares a CSR's arrays
-        X = X.copy()
-        X.sum_duplicates()
-    n, m = X.shape[0], idx.size
-    pos = np.full(n, -1)
-    pos[idx] = np.arange(m)
-    r = pos[np.repeat(np.arange(n), np.diff(X.indptr))]
-    k = pos[X.indices]
-    keep = (r >= 0) & (k >= 0)
-    if dense:
-        out = np.zeros((m, m))
-        out[r[keep], k[keep]] = X.data[keep]
-        return out
-    indptr = np.concatenate([[0], np.cumsum(np.bincount(r[keep], minlength=m))])
-    return sp.csr_matrix((X.data[keep], k[keep], indptr), shape=(m, m))
 
 
 def _dense_eig_split(M, D, K, groups: list[NDArray] | None) -> tuple[NDArray, NDArray]:
@@ -225,9 +241,12 @@ def _dense_eig_split(M, D, K, groups: list[NDArray] | None) -> tuple[NDArray, ND
     g = _velocity_scale(M, K)
     dense = [np.asarray(a.toarray() if sp.issparse(a) else a, dtype=float) for a in (M, D, K)]
     lams, vecs = [], []
-    for idx in groups:
+    for k, idx in enumerate(groups):
         ix = np.ix_(idx, idx)
-        lam, v = _dense_eig(*(a[ix] for a in dense), g)
+        sub = [a[ix] for a in dense]
+        # the lateral group (the first) of an isotropic rotor by the half-size problem
+        got = _isotropic_eig(*sub, g, idx) if k == 0 else None
+        lam, v = got if got is not None else _dense_eig(*sub, g)
         V = np.zeros((n, lam.size), dtype=complex)
         V[idx] = v
         lams.append(lam)
@@ -279,8 +298,17 @@ def _norm1(X: Any) -> float:
     """‖X‖₁, the largest column sum of |X| (dense or sparse)."""
     if not sp.issparse(X):
         return float(np.abs(np.asarray(X)).sum(axis=0).max(initial=0.0))
+    _, col, data = _entries(X)
+    return float(np.bincount(col, np.abs(data), minlength=X.shape[1]).max(initial=0.0))
+
+
+def _entries(X: Any) -> tuple[NDArray, NDArray, NDArray]:
+    """Rows, columns and values of a sparse X's stored entries (a CSR's read off its
+    index arrays: a COO copy costs 0.2 ms at 42 DOFs)."""
+    if sp.isspmatrix_csr(X) or isinstance(X, sp.csr_array):
+        return np.repeat(np.arange(X.shape[0]), np.diff(X.indptr)), X.indices, X.data
     c = sp.coo_matrix(X)
-    return float(np.bincount(c.col, np.abs(c.data), minlength=c.shape[1]).max(initial=0.0))
+    return c.row, c.col, c.data
 
 
 def _symmetries(
@@ -574,7 +602,7 @@ def _modal_groups(
     for idx in groups[1:]:
         if idx.size == 0:
             continue
-        Kg, Mg, Dg = (_submatrix(X, idx, dense=True) for X in (K, M, D))
+        Kg, Mg, Dg = (submatrix(X, idx, dense=True) for X in (K, M, D))
         if any(np.abs(X - X.T).max() > 1e-12 * np.abs(X).max() for X in (Kg, Mg, Dg)):
             return None  # not a symmetric problem (a user's matrices)
         try:
@@ -671,7 +699,7 @@ def complex_modes(
         else:  # the lateral DOFs by ARPACK, the axial and torsional ones complete
             lam_o, vec_o = apart
             lat = groups[0]
-            sub = [_submatrix(X, lat) for X in (M, D, K)]
+            sub = [submatrix(X, lat) for X in (M, D, K)]
             pencil = _MechanicalPencil(*sub, _velocity_scale(sub[0], sub[2]), dofs=lat)
             lam_l, vec_l, radius = _nearest_complete(
                 pencil, lat.size, n_modes, min_abs, max_abs=max_abs, known=lam_o

@@ -7,6 +7,7 @@ Global DOF of node ``n`` (0-based) and local DOF ``k`` is ``6 n + k`` with
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -24,6 +25,7 @@ __all__ = [
     "build_rotor",
     "disk_props",
     "lateral_dofs",
+    "submatrix",
 ]
 
 DOF = {"x": 0, "y": 1, "z": 2, "tx": 3, "ty": 4, "tz": 5}
@@ -44,6 +46,46 @@ def lateral_dofs(n_dof: int) -> NDArray:
     """
     ks = (DOF["y"], DOF["z"], DOF["ty"], DOF["tz"])
     return np.sort(np.concatenate([np.arange(k, n_dof, 6) for k in ks]))
+
+
+def submatrix(X: Any, idx: NDArray, dense: bool = False) -> Any:
+    """X[idx][:, idx] for sorted ``idx``, as a dense array or CSR, in one pass over the
+    entries of a CSR X (a third of the time of scipy's two fancy-indexing steps).  The
+    CSR keeps X's entries in their order (explicit zeros included), so products with
+    it equal those with scipy's indexed copy.
+
+    Parameters
+    ----------
+    X : scipy.sparse matrix or ndarray
+        Square matrix (n × n).
+    idx : ndarray of int
+        Sorted, distinct 0-based rows and columns to keep.
+    dense : bool, default False
+        Return a dense array instead of a CSR matrix.
+
+    Returns
+    -------
+    ndarray or scipy.sparse.csr_matrix
+        The (m × m) submatrix, m = ``idx.size``.
+    """
+    if not sp.issparse(X):
+        return np.asarray(X)[np.ix_(idx, idx)]
+    X = sp.csr_matrix(X)
+    if not X.has_canonical_format:  # on a copy: sp.csr_matrix shares a CSR's arrays
+        X = X.copy()
+        X.sum_duplicates()
+    n, m = X.shape[0], idx.size
+    pos = np.full(n, -1)
+    pos[idx] = np.arange(m)
+    r = pos[np.repeat(np.arange(n), np.diff(X.indptr))]
+    k = pos[X.indices]
+    keep = (r >= 0) & (k >= 0)
+    if dense:
+        out = np.zeros((m, m))
+        out[r[keep], k[keep]] = X.data[keep]
+        return out
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(r[keep], minlength=m))])
+    return sp.csr_matrix((X.data[keep], k[keep], indptr), shape=(m, m))
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,6 @@ from ...actuators.bh import MU0
 from ...actuators.circuit import GAP_CLOSED_FRACTION
 from ...catcher import contact_law
 from ...jit import jit as _jit
-from ...jit import jit_inline as _jit_inline
 from ...jit import jit_reassoc as _jit_reassoc
 from ...unbalance import unbalance_force
 
@@ -68,7 +67,7 @@ SpeedLaw = namedtuple("SpeedLaw", "omega0 alpha t_ramp")
 Runout = namedtuple("Runout", "channel order amplitude phase")
 #: which nonlinear elements act
 Switches = namedtuple("Switches", "forces amplifier_limits catchers")
-#: everything ``inputs`` reads: output matrices C_Y, D_Y, counts, the circuits, the
+#: everything the step's inputs read: output matrices C_Y, D_Y, counts, the circuits, the
 #: amplifiers, the catchers (clearance m, stiffness N/m, damping N·s/m, friction -,
 #: journal radius m, slip regularization m/s), unbalances (m·e kg·m, phase rad), the
 #: speed law, runout, noise samples (step × channel, m), the velocity coordinates the
@@ -79,10 +78,6 @@ Model = namedtuple(
     "CY DY n_channels n_catchers n_unbalances circuit amplifiers catchers unbalance speed "
     "runout noise gyro_lo gyro_n omega_ref switches active",
 )
-#: what ``inputs`` writes in place: outputs Y, runout r, node potentials U, branch fluxes
-#: and slopes, forces (N), voltages (V), gap flux densities (T), catcher forces and
-#: torques, the circuit workspace
-Scratch = namedtuple("Scratch", "Y r U phi dphi force volt bgap fcat work")
 
 
 @_jit
@@ -447,146 +442,30 @@ def n_inputs(model):
     return 3 * m + 2 * model.n_catchers + 2 * model.n_unbalances + model.gyro_n + 1
 
 
-@_jit_inline
-def inputs(t, step, x, u, model, scratch, need_flux):
-    """Evaluate the correction inputs u at (t, x) and the diagnostics; returns a status.
-
-    The circuits are solved when the forces are nonlinear or ``need_flux`` (a recorded
-    step) asks for the flux densities; otherwise the last values are kept.
-
-    ``model``: a ``Model``; ``scratch``: a ``Scratch``, written in place (``etd2`` builds
-    it once).  Inlined into ``etd2``: a compiled call passed the forty-odd arrays of the
-    two named tuples at every step (2.5 ms of a ch. 8 design's 73)."""
-    CY, DY, circ, cats, unb = model.CY, model.DY, model.circuit, model.catchers, model.unbalance
-    nch, ncat, nunb = model.n_channels, model.n_catchers, model.n_unbalances
-    noise, gyro_lo, gyro_n, om_ref = model.noise, model.gyro_lo, model.gyro_n, model.omega_ref
-    Y, r, U, phi, dphi = scratch.Y, scratch.r, scratch.U, scratch.phi, scratch.dphi
-    force, volt, bgap, fcat, work = (scratch.force, scratch.volt, scratch.bgap, scratch.fcat,
-                                     scratch.work)  # fmt: skip
-    bbr, bnodes, gy, gz, lin, lini = circ.bbr, circ.bnodes, circ.gy, circ.gz, circ.lin, circ.lini
-    derate, garea, kd, ki = circ.derate, circ.garea, circ.kd, circ.ki
-    amps = model.amplifiers
-    kamp, gam, Lc, vsat = amps.gain, amps.feedback, amps.inductance, amps.voltage_limit
-    ro = model.runout
-    ro_ch, ro_order, ro_amp, ro_phase = ro.channel, ro.order, ro.amplitude, ro.phase
-    sw = model.switches
-    nl_force, nl_amp, use_cat = sw.forces, sw.amplifier_limits, sw.catchers
-    sp = model.speed
-    om, omd, ang = _speed(t, sp.omega0, sp.alpha, sp.t_ramp)
-    # sensor runout and noise (per channel)
-    for a in range(nch):
-        r[a] = 0.0
-    for j in range(ro_ch.shape[0]):
-        r[ro_ch[j]] += ro_amp[j] * math.cos(ro_order[j] * ang + ro_phase[j])
-    if noise.shape[0] > 0:
-        for a in range(nch):
-            r[a] += noise[min(step, noise.shape[0] - 1), a]
-    _gemv(CY, x, Y, False)
-    _gemv(DY, r, Y, True)
-    status = OK
-    nbear = bnodes.shape[0]
-    for b in range(nbear):
-        cy, cz = 2 * b, 2 * b + 1
-        ry, rz = Y[cy], Y[cz]
-        fy_, fz_ = Y[nch + cy], Y[nch + cz]
-        if not (nl_force or need_flux):
-            force[cy] = kd[cy] * ry + ki[cy] * fy_
-            force[cz] = kd[cz] * rz + ki[cz] * fz_
-            u[cy] = 0.0
-            u[cz] = 0.0
-            continue
-        # `solve_bearing`'s two steps written out: through it (even inlined) the step took
-        # 36 ms of a ch. 8 unbalance transient against 28 ms
-        st = _solve_linear(b, ry, rz, fy_, fz_, bbr, bnodes, lin, lini, U[b], phi, dphi, work.L)
-        if st == NOT_LINEAR:
-            st = _solve_newton(b, ry, rz, fy_, fz_, circ, U[b], phi, dphi, work)
-        if st != OK:
-            status = st
-        Fy = 0.0
-        Fz = 0.0
-        for k in range(bbr[b], bbr[b + 1]):
-            e = derate[b] * phi[k]
-            Fy -= 0.5 * e * e * gy[k]
-            Fz -= 0.5 * e * e * gz[k]
-            bgap[k] = e / garea[b]
-        Fly = kd[cy] * ry + ki[cy] * fy_
-        Flz = kd[cz] * rz + ki[cz] * fz_
-        if nl_force:
-            u[cy] = Fy - Fly
-            u[cz] = Fz - Flz
-            force[cy] = Fy
-            force[cz] = Fz
-        else:
-            u[cy] = 0.0
-            u[cz] = 0.0
-            force[cy] = Fly
-            force[cz] = Flz
-    for a in range(nch):
-        i = Y[2 * nch + a]
-        vin = Y[3 * nch + a]
-        v = kamp[a] * (vin - gam[a] * i)
-        if nl_amp:
-            vc = min(max(v, -vsat[a]), vsat[a])
-            u[nch + a] = (vc - v) / Lc[a]
-            volt[a] = vc
-        else:
-            u[nch + a] = 0.0
-            volt[a] = v
-    off = 2 * nch
-    yoff = 4 * nch
-    for c in range(ncat):
-        cy = Y[yoff + 4 * c]
-        cz = Y[yoff + 4 * c + 1]
-        vy = Y[yoff + 4 * c + 2]
-        vz = Y[yoff + 4 * c + 3]
-        fyc = 0.0
-        fzc = 0.0
-        tq = 0.0
-        if use_cat:
-            clr, kc, cc, mu, rj, vreg = (
-                cats[c, 0],
-                cats[c, 1],
-                cats[c, 2],
-                cats[c, 3],
-                cats[c, 4],
-                cats[c, 5],
-            )
-            fyc, fzc, tq = contact_law(cy, cz, vy, vz, om, clr, kc, cc, mu, rj, vreg)
-        u[off + 2 * c] = fyc
-        u[off + 2 * c + 1] = fzc
-        fcat[3 * c] = fyc
-        fcat[3 * c + 1] = fzc
-        fcat[3 * c + 2] = tq
-    off += 2 * ncat
-    for k in range(nunb):
-        th = ang + unb[k, 1]
-        me = unb[k, 0]
-        u[off + 2 * k], u[off + 2 * k + 1] = unbalance_force(me, om, omd, th)
-    off += 2 * nunb
-    for a in range(nch):
-        u[off + a] = r[a]
-    off += nch
-    for j in range(gyro_n):
-        u[off + j] = (om - om_ref) * x[gyro_lo + j]
-    off += gyro_n
-    u[off] = 1.0
-    return status
-
-
 @_jit
 def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_nodes_max, u_start):
     """Integrate n_steps of ETD2 from x0 at t0; record every ``stride`` steps.
+
+    At each step the correction inputs u_n are evaluated at (t_n, x_n) in the order of
+    the input layout (`n_inputs`): the bearings' force corrections (their circuits
+    solved when the forces are nonlinear or the step is recorded, for the flux
+    densities), the amplifiers' voltage clipping, the catchers, the unbalances, the
+    sensor runout and noise, the gyroscopic correction of a speed ramp, the constant.
+    The step is written out here rather than in helpers: a named tuple's field read
+    inside the loop, or an array passed to an inlined helper, costs an atomic
+    reference-count pair at every step (on a 56-state linear plant 0.5 us of 1.2 us per
+    step, on a ch. 8 design 15 ms of 92), so every field is read once before the loop.
 
     ``G1`` and ``G2`` hold the columns ``model.active`` of the input layout only: the
     inputs that can be nonzero in this run (an input the run switches off contributes
     an exact zero, so leaving it out changes nothing but the work).
 
-    ``model``: the ``Model`` of ``inputs``; ``limit``: the channels' ``CurrentLimit``
-    (applied after each step when the amplifier limits are on); ``rec_rows``: the rows of
-    Y recorded as displacements; ``n_nodes_max``: the largest free-node count of a
-    bearing circuit; ``u_start``: the inputs of the step before t0, to continue a run
-    (the last element returned by a previous call), or an empty array to start with one
-    first-order (ETD1) step.
+    ``model``: a ``Model``; ``limit``: the channels' ``CurrentLimit`` (applied after
+    each step when the amplifier limits are on); ``rec_rows``: the rows of Y recorded as
+    displacements; ``n_nodes_max``: the largest free-node count of a bearing circuit;
+    ``u_start``: the inputs of the step before t0, to continue a run (the last element
+    returned by a previous call), or an empty array to start with one first-order
+    (ETD1) step.
 
     Returns (status, n_recorded, t, displacements, currents, voltages, forces, gap flux
     densities, catcher forces/torques, final state, inputs of the step before the end).
@@ -594,9 +473,21 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
     n = x0.shape[0]
     nu = n_inputs(model)
     act = model.active
-    nch, ncat = model.n_channels, model.n_catchers
-    nbear = model.circuit.bnodes.shape[0]
-    nbr = model.circuit.tail.shape[0]
+    nch, ncat, nunb = model.n_channels, model.n_catchers, model.n_unbalances
+    CY, DY, noise, unb, cats = model.CY, model.DY, model.noise, model.unbalance, model.catchers
+    gyro_lo, gyro_n, om_ref = model.gyro_lo, model.gyro_n, model.omega_ref
+    circ = model.circuit
+    bbr, bnodes, gy, gz, lin, lini = circ.bbr, circ.bnodes, circ.gy, circ.gz, circ.lin, circ.lini
+    derate, garea, kd, ki = circ.derate, circ.garea, circ.kd, circ.ki
+    amps = model.amplifiers
+    kamp, gam, Lc, vsat = amps.gain, amps.feedback, amps.inductance, amps.voltage_limit
+    ro = model.runout
+    ro_ch, ro_order, ro_amp, ro_phase = ro.channel, ro.order, ro.amplitude, ro.phase
+    nl_force, nl_amp, use_cat = model.switches
+    om0, alpha, t_ramp = model.speed
+    isat, amp_idx, amp_c = limit.limit, limit.index, limit.gain
+    nbear = bnodes.shape[0]
+    nbr = circ.tail.shape[0]
     n_rec = n_steps // stride + 1
     t_rec = np.zeros(n_rec)
     d_rec = np.zeros((n_rec, rec_rows.shape[0]))
@@ -609,7 +500,7 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
     u_prev = np.zeros(nu)
     ua = np.zeros(act.shape[0])  # the active inputs u_n and their change u_n − u_{n−1}
     dua = np.zeros(act.shape[0])
-    Y = np.zeros(model.CY.shape[0])
+    Y = np.zeros(CY.shape[0])
     r = np.zeros(nch)
     U = np.zeros((max(nbear, 1), max(n_nodes_max, 1)))
     phi = np.zeros(nbr)
@@ -619,20 +510,115 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
     bgap = np.zeros(nbr)
     fcat = np.zeros(3 * ncat)
     work = circuit_workspace(nbr, n_nodes_max)
-    scratch = Scratch(Y, r, U, phi, dphi, force, volt, bgap, fcat, work)
+    work_L = work.L
     x = x0.copy()
     xn = np.zeros(n)
     k_rec = 0
     status = OK
     for step in range(n_steps + 1):
-        # u_n at (t_n, x_n); u_prev holds u_{n−1} (u_0 on the first step: ETD1 start)
-        st = inputs(t0 + step * h, step, x, u, model, scratch, step % stride == 0)
+        # ---- u_n at (t_n, x_n); u_prev holds u_{n−1} (u_0 on the first step: ETD1 start)
+        st = OK
+        recorded = step % stride == 0
+        om, omd, ang = _speed(t0 + step * h, om0, alpha, t_ramp)
+        # sensor runout and noise (per channel), the outputs Y = C_Y x + D_Y r
+        for a in range(nch):
+            r[a] = 0.0
+        for j in range(ro_ch.shape[0]):
+            r[ro_ch[j]] += ro_amp[j] * math.cos(ro_order[j] * ang + ro_phase[j])
+        if noise.shape[0] > 0:
+            for a in range(nch):
+                r[a] += noise[min(step, noise.shape[0] - 1), a]
+        _gemv(CY, x, Y, False)
+        _gemv(DY, r, Y, True)
+        # bearings: the circuits when nonlinear or recorded (flux densities), else linear
+        for b in range(nbear):
+            cy, cz = 2 * b, 2 * b + 1
+            ry, rz = Y[cy], Y[cz]
+            fy_, fz_ = Y[nch + cy], Y[nch + cz]
+            if not (nl_force or recorded):
+                force[cy] = kd[cy] * ry + ki[cy] * fy_
+                force[cz] = kd[cz] * rz + ki[cz] * fz_
+                u[cy] = 0.0
+                u[cz] = 0.0
+                continue
+            # `solve_bearing`'s two steps written out: through it (even inlined) the
+            # step took 36 ms of a ch. 8 unbalance transient against 28 ms
+            sb = _solve_linear(b, ry, rz, fy_, fz_, bbr, bnodes, lin, lini, U[b], phi, dphi,
+                               work_L)  # fmt: skip
+            if sb == NOT_LINEAR:
+                sb = _solve_newton(b, ry, rz, fy_, fz_, circ, U[b], phi, dphi, work)
+            if sb != OK:
+                st = sb
+            Fy = 0.0
+            Fz = 0.0
+            for k in range(bbr[b], bbr[b + 1]):
+                e = derate[b] * phi[k]
+                Fy -= 0.5 * e * e * gy[k]
+                Fz -= 0.5 * e * e * gz[k]
+                bgap[k] = e / garea[b]
+            Fly = kd[cy] * ry + ki[cy] * fy_
+            Flz = kd[cz] * rz + ki[cz] * fz_
+            if nl_force:
+                u[cy] = Fy - Fly
+                u[cz] = Fz - Flz
+                force[cy] = Fy
+                force[cz] = Fz
+            else:
+                u[cy] = 0.0
+                u[cz] = 0.0
+                force[cy] = Fly
+                force[cz] = Flz
+        # amplifiers: the voltage clipped at its limit, the correction (clipped − linear)/L
+        for a in range(nch):
+            vin = Y[3 * nch + a]
+            v = kamp[a] * (vin - gam[a] * Y[2 * nch + a])
+            if nl_amp:
+                vc = min(max(v, -vsat[a]), vsat[a])
+                u[nch + a] = (vc - v) / Lc[a]
+                volt[a] = vc
+            else:
+                u[nch + a] = 0.0
+                volt[a] = v
+        # catchers: contact force and friction torque from the journal's motion
+        off = 2 * nch
+        yoff = 4 * nch
+        for c in range(ncat):
+            cy = Y[yoff + 4 * c]
+            cz = Y[yoff + 4 * c + 1]
+            vy = Y[yoff + 4 * c + 2]
+            vz = Y[yoff + 4 * c + 3]
+            fyc = 0.0
+            fzc = 0.0
+            tq = 0.0
+            if use_cat:
+                clr, kc, cc, mu = cats[c, 0], cats[c, 1], cats[c, 2], cats[c, 3]
+                fyc, fzc, tq = contact_law(cy, cz, vy, vz, om, clr, kc, cc, mu, cats[c, 4],
+                                           cats[c, 5])  # fmt: skip
+            u[off + 2 * c] = fyc
+            u[off + 2 * c + 1] = fzc
+            fcat[3 * c] = fyc
+            fcat[3 * c + 1] = fzc
+            fcat[3 * c + 2] = tq
+        off += 2 * ncat
+        # unbalances, runout, the gyroscopic correction of a speed ramp, the constant
+        for k in range(nunb):
+            u[off + 2 * k], u[off + 2 * k + 1] = unbalance_force(unb[k, 0], om, omd,
+                                                                 ang + unb[k, 1])  # fmt: skip
+        off += 2 * nunb
+        for a in range(nch):
+            u[off + a] = r[a]
+        off += nch
+        for j in range(gyro_n):
+            u[off + j] = (om - om_ref) * x[gyro_lo + j]
+        off += gyro_n
+        u[off] = 1.0
+        # ---- the step
         if step == 0:
             for j in range(nu):
                 u_prev[j] = u_start[j] if u_start.shape[0] == nu else u[j]
         if st != OK:
             status = st
-        if step % stride == 0 and k_rec < n_rec:
+        if recorded and k_rec < n_rec:
             t_rec[k_rec] = t0 + step * h
             for j in range(rec_rows.shape[0]):
                 d_rec[k_rec, j] = Y[rec_rows[j]]
@@ -653,8 +639,7 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
         _gemv(Phi, x, xn, False)
         _gemv(G1, ua, xn, True)
         _gemv(G2, dua, xn, True)
-        if model.switches.amplifier_limits:
-            isat, amp_idx, amp_c = limit.limit, limit.index, limit.gain
+        if nl_amp:
             for a in range(nch):
                 ia = amp_c[a] * xn[amp_idx[a]]
                 if ia > isat[a]:

@@ -13,7 +13,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.sparse import csgraph
 
-from ...rotor.assembly import lateral_dofs
+from ...rotor.assembly import lateral_dofs, submatrix
 from ...system.model import System
 from .plant import TransientPlant, _mechanical_only, build_plant
 
@@ -82,8 +82,8 @@ class ModalParts:
         """The modes up to ``max_frequency_hz`` (Hz) and the corrections at ``force_dofs``."""
         n = system.n_dof
         lat = lateral_dofs(n)
-        Ms = sp.csr_matrix(system.M)[lat][:, lat]
-        Ks = sp.csr_matrix(system.K)[lat][:, lat]
+        Ms = submatrix(system.M, lat)
+        Ks = submatrix(system.K, lat)
         Ks = 0.5 * (Ks + Ks.T)
         wmax2 = (2 * np.pi * max_frequency_hz) ** 2
         # the lateral planes apart when no entry couples them (isotropic bearings): two
@@ -141,7 +141,7 @@ def _planes_eigh(M: sp.csr_matrix, K: sp.csr_matrix, wmax2: float) -> tuple[NDAr
     lams, vecs = [], []
     for b in range(n_blocks):
         idx = np.flatnonzero(label == b)
-        Kb, Mb = (X[idx][:, idx].toarray() for X in (K, M))
+        Kb, Mb = (submatrix(X, idx, dense=True) for X in (K, M))
         lam, v = sla.eigh(Kb, Mb, subset_by_value=(-np.inf, wmax2))
         V = np.zeros((M.shape[0], lam.size))
         V[idx] = v
