@@ -171,9 +171,12 @@ def test_symmetric_copies_restore_a_missing_copy_exactly():
     lam2, vec2 = _symmetric_copies(lam[keep], vec[:, keep], p.symmetries)
     assert lam2.size == lam.size - len(drop) + len(drop)  # one copy back per dropped
     new_lam, new_vec = lam2[keep.size :], vec2[:, keep.size :]
-    # the copy takes its twin's λ; the two copies ARPACK found agree to about 2e-12
+    # the copy takes its twin's λ exactly; against the copy ARPACK itself found, the
+    # agreement is ARPACK's convergence (2e-12 on one machine, 8e-10 on an AMD EPYC with
+    # OpenBLAS): 1e-8, the sparse-dense tolerance
+    assert np.all(np.isin(new_lam, lam[keep]))
     order = np.argsort(new_lam.imag)
-    np.testing.assert_allclose(new_lam[order], np.sort(lam[drop].imag) * 1j, rtol=1e-10, atol=0)
+    np.testing.assert_allclose(new_lam[order], np.sort(lam[drop].imag) * 1j, rtol=1e-8, atol=0)
     n = s.n_dof
     K, M, C = (X.toarray() for X in (s.K, s.M, s.C))
 

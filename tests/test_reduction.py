@@ -339,8 +339,11 @@ def test_a_spillover_instability_above_the_band_is_not_missed():
     with one_blas_thread():
         lam = np.linalg.eigvals(build_closed_loop(system).A(pts.speed_rad_s))
         # unstable beyond round-off: the undamped axial and torsional modes of this loop
-        # sit on the axis, their real parts ±1e-10 of noise (1e-15 of |λ|)
-        bad = lam[lam.real > 1e-9 * np.abs(lam).max()]
+        # sit on the axis, their real parts ±1e-10 of noise (1e-15 of |λ|); the free
+        # torsional rigid-body motion is a defective double zero, which round-off splits
+        # by its square root (±2e-3 /s, real on one machine, imaginary on another), so
+        # roots below the check set's 1 Hz floor are not judged
+        bad = lam[(lam.real > 1e-9 * np.abs(lam).max()) & (np.abs(lam) > pts.floor_rad_s)]
         assert bad.size and np.all(np.abs(bad) > pts.band_rad_s)
         wide = R.modal_reduction(system, max_frequency_hz=3e4)
         assert wide.report.passed

@@ -20,7 +20,7 @@ __all__ = ["minimal_realization", "support_realization"]
 
 
 def minimal_realization(
-    A: NDArray, B: NDArray, C: NDArray, tol: float = 1e-10
+    A: NDArray, B: NDArray, C: NDArray, tol: float = 1e-7
 ) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """Balanced truncation of a stable (A, B, C): returns (A, B, C, Hankel singular values).
 
@@ -33,9 +33,15 @@ def minimal_realization(
         Input matrix, shape ``(n, m)``.
     C : numpy.ndarray
         Output matrix, shape ``(p, n)``.
-    tol : float, default 1e-10
+    tol : float, default 1e-7
         Relative threshold, -: states whose Hankel singular value is at most ``tol``
-        times the largest one are dropped.
+        times the largest one are dropped.  The singular values come from square roots
+        of the Gramians' eigenvalues, which carry errors of eps times their largest, so
+        a state that is exactly uncontrollable or unobservable shows one of about
+        sqrt(eps) = 1.5e-8 times the largest (2.4e-9 for the eq. 102 support on an AMD
+        EPYC, below 1e-10 where the test was first run); 1e-7 sits above that floor, and
+        what it drops changes the transfer function by at most 2 Σ σ_dropped (1e-7 of
+        the largest per state).
 
     Returns
     -------
