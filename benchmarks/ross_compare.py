@@ -24,20 +24,23 @@ Analyses, each timed in both tools:
   (``simulate(..., model="linear", method="fast")``), all three inside the timing.
 
 ROSS runs in its own virtual environment (``benchmarks/.ross-venv``, made once with
-``python3 -m venv`` and ``ross-rotordynamics==2.3.0`` and ``plotly<6``; ROSS 2.3 does not
-import with plotly 7), through ``ross_worker.py`` in a subprocess with one BLAS thread
-(``OMP_NUM_THREADS=OPENBLAS_NUM_THREADS=MKL_NUM_THREADS=1``); ambopt's runs are timed in
-``ambopt.threads.one_blas_thread``.  Each tool does one untimed small warm-up run of
-every analysis per process (numba compilation: ROSS compiles its kernels on the first
-``run_modal``/``newmark`` of a process, ambopt loads its cached ones).  Per mesh and
-analysis the tools alternate (ROSS, ambopt, ROSS, ambopt, ...) for ``--repeat`` runs
-and the table gives the medians; a tool whose run takes longer than ``--max-seconds``
-(default 60 s) stops after that one run, marked "(1 run)".  Every run works on a fresh
-model built outside the timing (ROSS caches ``run_modal`` and the frequency response per
-rotor).  The agreement column compares the results: the first 4 natural frequencies at
-4000 rpm (modal, and the Campbell diagram at 4000 rpm), the peak orbit semi-major axis of
-the unbalance response at the bearing and disk nodes, and the largest orbit radius of the
-first disk in the time response.
+``python3 -m venv`` and ``ross-rotordynamics==2.3.0`` and ``plotly<6``; ROSS 2.3 does
+not import with plotly 7), through ``ross_worker.py`` in a subprocess with one BLAS
+thread (``OMP_NUM_THREADS=OPENBLAS_NUM_THREADS=MKL_NUM_THREADS=1``); ambopt's runs are
+timed in ``ambopt.threads.one_blas_thread``.  Each tool does one untimed small warm-up
+run of every analysis per process (numba compilation: ROSS compiles its kernels on the
+first ``run_modal``/``newmark`` of a process, ambopt loads its cached ones).  Per mesh
+and analysis the tools alternate (ROSS, ambopt, ROSS, ambopt, ...) for ``--repeat`` runs
+and the table gives the medians.  With ``--burst K`` a run is K calls back to back, each
+on a fresh model, and its time their median: the warm cost of a call that follows calls
+of its own tool (a sweep, a study), where with K = 1 every timed call follows the other
+tool's run and starts on caches that run has taken over.  A tool whose run takes longer
+than ``--max-seconds`` (default 60 s) stops after that one run, marked "(1 run)".  Every
+run works on a fresh model built outside the timing (ROSS caches ``run_modal`` and the
+frequency response per rotor).  The agreement column compares the results: the first 4
+natural frequencies at 4000 rpm (modal, and the Campbell diagram at 4000 rpm), the peak
+orbit semi-major axis of the unbalance response at the bearing and disk nodes, and the
+largest orbit radius of the first disk in the time response.
 
 If ROSS cannot be installed or imported, its rows are skipped with one message and the
 ambopt timings are still printed.  The table goes to stdout, the data to
@@ -47,7 +50,7 @@ Usage::
 
     python benchmarks/ross_compare.py [--sizes 6 24 48 96 192]
         [--analyses build modal campbell unbalance time] [--repeat 5]
-        [--max-seconds 60] [--ross-python PATH] [--ross-venv PATH]
+        [--max-seconds 60] [--burst 1] [--ross-python PATH] [--ross-venv PATH]
 """
 
 from __future__ import annotations
@@ -411,8 +414,13 @@ class RossWorker:
         """True when the worker imported ROSS, warmed up and waits for runs."""
         return bool(self.head.get("ready"))
 
-    def run(self) -> dict[str, Any]:
+    def run(self, burst: int = 1) -> dict[str, Any]:
         """One timed run.
+
+        Parameters
+        ----------
+        burst : int, default 1
+            Calls, back to back; the run's time is their median.
 
         Returns
         -------
@@ -421,7 +429,7 @@ class RossWorker:
         """
         assert self.proc.stdin is not None
         try:
-            self.proc.stdin.write("run\n")
+            self.proc.stdin.write(f"run {burst}\n")
             self.proc.stdin.flush()
         except OSError:
             return self._failure("the worker ended")
@@ -579,6 +587,7 @@ def measure(
     repeat: int,
     max_seconds: float,
     ross_python: str | None,
+    burst: int = 1,
 ) -> Result:
     """Time one row, alternating the tools.
 
@@ -594,6 +603,9 @@ def measure(
         A tool whose run takes longer than this stops after that run.
     ross_python : str or None
         The ROSS interpreter (None: ambopt only).
+    burst : int, default 1
+        Calls per run and tool, back to back (each on a fresh model); a run's time is
+        their median.  1: every timed call follows the other tool's run (cold caches).
 
     Returns
     -------
@@ -612,7 +624,7 @@ def measure(
     ross_on, amb_on = worker is not None, True
     for _ in range(repeat):
         if ross_on and worker is not None:
-            msg = worker.run()
+            msg = worker.run(burst)
             if "time_s" in msg:
                 res.ross_times.append(float(msg["time_s"]))
                 ross_on = msg["time_s"] <= max_seconds
@@ -620,7 +632,13 @@ def measure(
                 res.ross_note = msg.get("error", "failed")
                 ross_on = False
         if amb_on:
-            dt, res.ambopt_result = case.run()
+            burst_times = []
+            for _ in range(burst):
+                t, res.ambopt_result = case.run()
+                burst_times.append(t)
+                if t > max_seconds:
+                    break
+            dt = statistics.median(burst_times)
             res.ambopt_times.append(dt)
             amb_on = dt <= max_seconds
         if not (ross_on or amb_on):
@@ -755,6 +773,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--repeat", type=int, default=5, help="runs per tool (median)")
     ap.add_argument(
+        "--burst", type=int, default=1,
+        help="calls per run, back to back; a run's time is their median (1: cold calls)",
+    )  # fmt: skip
+    ap.add_argument(
         "--max-seconds", type=float, default=60.0,
         help="a tool whose run takes longer than this does that one run only",
     )  # fmt: skip
@@ -764,6 +786,7 @@ def main(argv: list[str] | None = None) -> int:
     if any(n < 6 or n % 6 for n in args.sizes):
         ap.error("--sizes: positive multiples of 6 (disks at 1/3 and 2/3 of the shaft)")
     repeat = max(1, args.repeat)
+    burst = max(1, args.burst)
 
     python, versions, reason = prepare_ross(args.ross_python, args.ross_venv)
     if python is None:
@@ -783,12 +806,12 @@ def main(argv: list[str] | None = None) -> int:
         for a in analyses:
             for row in ROWS[a]:
                 print(f"  {n} elements, {row.label} ...", file=sys.stderr, flush=True)
-                results.append(measure(n, row, repeat, args.max_seconds, python))
+                results.append(measure(n, row, repeat, args.max_seconds, python, burst))
 
     print(
         f"\nambopt {ambopt.__version__} against ROSS {versions.get('ross', '(skipped)')}, "
-        f"median of {repeat} run(s), one BLAS thread, {platform.processor() or platform.machine()}"
-        f" ({os.cpu_count()} cores)\n"
+        f"median of {repeat} run(s) of {burst} call(s), one BLAS thread, "
+        f"{platform.processor() or platform.machine()} ({os.cpu_count()} cores)\n"
     )
     print(table(results, repeat, args.max_seconds))
     extra = notes(results)
@@ -814,6 +837,7 @@ def main(argv: list[str] | None = None) -> int:
             "sizes": args.sizes,
             "analyses": analyses,
             "repeat": repeat,
+            "burst": burst,
             "max_seconds": args.max_seconds,
             "speed_rpm": SPEED_RPM,
             "n_modes": N_MODES,

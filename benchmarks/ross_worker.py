@@ -32,12 +32,13 @@ without the import and the interpreter start.
 
 Usage (in the ROSS environment, with one BLAS thread set by the caller)::
 
-    python ross_worker.py ELEMENTS ANALYSIS REPEAT [--max-seconds S] [--interleave]
+    python ross_worker.py ELEMENTS ANALYSIS REPEAT [--max-seconds S] [--interleave] [--burst K]
 
 prints one JSON line on stdout (the last line: ROSS prints a REFPROP warning when it is
 imported): the timings, their median and a few result numbers.  With ``--interleave`` the
 worker first prints a ``ready`` line, then waits for a line on stdin before each
-repetition (``run``; ``stop`` or the end of input finishes early) and prints one JSON line
+repetition (``run``, or ``run K`` for a burst of K back-to-back calls whose median is the
+repetition's time; ``stop`` or the end of input finishes early) and prints one JSON line
 per repetition, then the summary line; ``ross_compare.py`` uses this to alternate the
 tools without importing ROSS again for every repetition.
 """
@@ -337,6 +338,7 @@ def run(
     max_seconds: float,
     interleave: bool,
     out: TextIO,
+    burst: int = 1,
 ) -> int:
     """Warm up, time ``repeat`` runs and write the JSON lines to ``out``.
 
@@ -354,6 +356,9 @@ def run(
         Wait for a command line on stdin before each run (see the module docstring).
     out : TextIO
         The stream of the JSON lines (the process's stdout).
+    burst : int, default 1
+        Calls per timed run, back to back, each on a fresh rotor; a run's time is their
+        median (with ``interleave``, ``run K`` asks for K).
 
     Returns
     -------
@@ -383,12 +388,20 @@ def run(
     result: dict[str, Any] = {}
     budget_hit = False
     for i in range(repeat):
+        k = burst
         if interleave:
-            cmd = sys.stdin.readline().strip()
-            if cmd != "run":
+            cmd = sys.stdin.readline().split()
+            if not cmd or cmd[0] != "run":
                 break
+            k = int(cmd[1]) if len(cmd) > 1 else 1
         try:
-            dt, result = case.run()
+            burst_times = []
+            for _ in range(max(1, k)):
+                dt, result = case.run()
+                burst_times.append(dt)
+                if dt > max_seconds:
+                    break
+            dt = statistics.median(burst_times)
         except Exception as err:  # pragma: no cover - reported to the caller
             _emit(out, head | {"error": f"{type(err).__name__}: {err}", "times_s": times})
             return 1
@@ -430,6 +443,7 @@ def main(argv: list[str] | None = None) -> int:
         help="stop repeating after a run longer than this (s)",
     )  # fmt: skip
     ap.add_argument("--interleave", action="store_true", help="wait for 'run' before each run")
+    ap.add_argument("--burst", type=int, default=1, help="calls per run, back to back (median)")
     args = ap.parse_args(argv)
     if args.elements < 6 or args.elements % 6:
         ap.error("elements must be a positive multiple of 6")
@@ -438,7 +452,7 @@ def main(argv: list[str] | None = None) -> int:
     with contextlib.redirect_stdout(sys.stderr):
         return run(
             args.elements, args.analysis, max(1, args.repeat), args.max_seconds,
-            args.interleave, out,
+            args.interleave, out, max(1, args.burst),
         )  # fmt: skip
 
 
