@@ -31,16 +31,16 @@ timed in ``ambopt.threads.one_blas_thread``.  Each tool does one untimed small w
 run of every analysis per process (numba compilation: ROSS compiles its kernels on the
 first ``run_modal``/``newmark`` of a process, ambopt loads its cached ones).  Per mesh
 and analysis the tools alternate (ROSS, ambopt, ROSS, ambopt, ...) for ``--repeat`` runs
-and the table gives the medians.  With ``--burst K`` a run is K calls back to back, each
-on a fresh model, and its time their median: the warm cost of a call that follows calls
-of its own tool (a sweep, a study), where with K = 1 every timed call follows the other
-tool's run and starts on caches that run has taken over.  A tool whose run takes longer
-than ``--max-seconds`` (default 60 s) stops after that one run, marked "(1 run)".  Every
-run works on a fresh model built outside the timing (ROSS caches ``run_modal`` and the
-frequency response per rotor).  The agreement column compares the results: the first 4
-natural frequencies at 4000 rpm (modal, and the Campbell diagram at 4000 rpm), the peak
-orbit semi-major axis of the unbalance response at the bearing and disk nodes, and the
-largest orbit radius of the first disk in the time response.
+and the table gives the medians and the ratio of the fastest runs.  With ``--burst K`` a
+run is K calls back to back, each on a fresh model, and its time their median: the cost
+of a call that follows calls of its own tool (a sweep, a study) rather than the other
+tool's run.  A tool whose run takes longer than ``--max-seconds`` (default 60 s) stops
+after that one run, marked "(1 run)".  Every run works on a fresh model built outside
+the timing (ROSS caches ``run_modal`` and the frequency response per rotor).  The
+agreement column compares the results: the first 4 natural frequencies at 4000 rpm
+(modal, and the Campbell diagram at 4000 rpm), the peak orbit semi-major axis of the
+unbalance response at the bearing and disk nodes, and the largest orbit radius of the
+first disk in the time response.
 
 If ROSS cannot be installed or imported, its rows are skipped with one message and the
 ambopt timings are still printed.  The table goes to stdout, the data to
@@ -56,6 +56,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
 import os
@@ -200,7 +201,10 @@ class AmboptCase:
             t0 = time.perf_counter()
             out = run(system)
             dt = time.perf_counter() - t0
-        return dt, self._summary(system, out)
+        summary = self._summary(system, out)
+        del system, out
+        gc.collect()  # outside the timing, as ross_worker does after each run
+        return dt, summary
 
     def _modal(self, system: Any) -> dict[str, Any]:
         # the 12 modes asked for, as ROSS computes them; ambopt's default (full_spectrum)
@@ -497,6 +501,14 @@ class Result:
             return None
         return self.ross_s / self.ambopt_s
 
+    @property
+    def best_ratio(self) -> float | None:
+        """ROSS's fastest run over ambopt's: on a shared machine noise only adds time, and
+        a millisecond call is hit by it more often than a longer one."""
+        if not self.ross_times or not self.ambopt_times or min(self.ambopt_times) <= 0:
+            return None
+        return min(self.ross_times) / min(self.ambopt_times)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
         return {
@@ -510,6 +522,7 @@ class Result:
             "ross_median_s": self.ross_s,
             "ambopt_median_s": self.ambopt_s,
             "ratio_ross_over_ambopt": self.ratio,
+            "ratio_of_fastest_runs": self.best_ratio,
             "ross_note": self.ross_note,
             "ross_warmup_s": self.ross_warmup_s,
             "agreement": self.agreement,
@@ -699,16 +712,18 @@ def table(results: list[Result], repeat: int, max_seconds: float) -> str:
         The table.
     """
     lines = [
-        "| elements | DOF | analysis | ROSS s | ambopt s | ROSS/ambopt | agreement (rel. diff.) |",
-        "|---:|---:|---|---:|---:|---:|---|",
+        "| elements | DOF | analysis | ROSS s | ambopt s | ROSS/ambopt | fastest runs | "
+        "agreement (rel. diff.) |",
+        "|---:|---:|---|---:|---:|---:|---:|---|",
     ]
     for r in results:
         ratio = f"{r.ratio:.1f}" if r.ratio is not None else "—"
+        best = f"{r.best_ratio:.1f}" if r.best_ratio is not None else "—"
         t_ross = _fmt_s(r.ross_times, repeat, max_seconds)
         t_amb = _fmt_s(r.ambopt_times, repeat, max_seconds)
         lines.append(
             f"| {r.n_elements} | {r.n_dof} | {r.row.label} | {t_ross} | {t_amb} | {ratio} | "
-            f"{_fmt_agreement(r)} |"
+            f"{best} | {_fmt_agreement(r)} |"
         )
     return "\n".join(lines)
 
