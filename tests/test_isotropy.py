@@ -101,9 +101,8 @@ def test_isotropic_rotor_modes_from_the_half_size_problem(elements, rpm):
     well-separated or exactly double roots; measured 7e-13 at 6 elements, 6e-11 at 24),
     and each vector solves (K + λD + λ²M) q = 0 with a residual at most 10× LAPACK's
     largest.  With one bearing stiffer in z the rotor is not isotropic: None."""
-    from test_gyroscopic import friswell_refined
-
     from ambopt.analysis import modal as Mo
+    from test_gyroscopic import friswell_refined
 
     s = ambopt.build_system(friswell_refined(elements))
     D = s.C + rpm * np.pi / 30 * s.G
