@@ -147,12 +147,19 @@ def run_fast(
     Phi, G1, G2, kmodel, limit, nnm = _prepare(plant, speed, flags, h, t_end,
                                                _noise(plant, n_steps, noise_rms, seed))  # fmt: skip
     x0 = np.ascontiguousarray(x0, dtype=float)
+    rec = _recording(plant, kmodel, n_steps // stride + 1)
     out = K.etd2(Phi, G1, G2, x0, 0.0, h, n_steps, stride, kmodel, limit, plant.rec_rows, nnm,
-                 np.zeros(0))  # fmt: skip
+                 np.zeros(0), rec, 0)  # fmt: skip
     status, k, t, d, i, v, f, b, c, xf, _ = out
     res = make_result(plant, "fast", model, STATUS[int(status)], t[:k], d[:k], i[:k], v[:k], f[:k],
                   b[:k], c[:k], speed, xf)  # fmt: skip
     return replace(res, wall_time_s=time.perf_counter() - t0, n_steps=n_steps)
+
+
+def _recording(plant: TransientPlant, kmodel: K.Model, n_rows: int) -> tuple:
+    """`kernels.recording` for this plant and its kernel model, ``n_rows`` samples."""
+    nbr = kmodel.circuit.tail.shape[0]
+    return K.recording(n_rows, plant.rec_rows.size, plant.n_ch, nbr, plant.n_catchers)
 
 
 def _prepare(plant: TransientPlant, speed: Speed, flags: Flags, h: float, t_end: float,
@@ -289,25 +296,26 @@ def run_fast_until_steady(
     cols = [2 * plant.rec_nodes.index(k) for k in judged_nodes]
     x = np.ascontiguousarray(x0, dtype=float)
     u_last = np.zeros(0)  # the first window starts with an ETD1 step, as any run
-    parts: list[tuple] = []
-    prev, calm, status = None, 0, 0
+    per = n_w // stride  # samples a window adds (its first one is the last window's end)
+    rec = _recording(plant, kmodel, n_windows * per + 1)
+    prev, calm, status, k, k0, n_run = None, 0, 0, 0, 0, 0
     for w in range(n_windows):
         km = kmodel._replace(noise=noise[w * n_w : (w + 1) * n_w + 1]) if noise.size else kmodel
+        k0 = w * per
         out = K.etd2(Phi, G1, G2, x, w * window_s, h, n_w, stride, km, limit, plant.rec_rows,
-                     nnm, u_last)  # fmt: skip
-        status, k, t, d, i, v, f, b, c, x, u_last = out
-        first = 0 if w == 0 else 1  # the window's first sample is the last one's end
-        parts.append(tuple(a[first:k] for a in (t, d, i, v, f, b, c)))
+                     nnm, u_last, rec, k0)  # fmt: skip
+        status, k, _, d, _, _, _, _, _, x, u_last = out
+        n_run = w + 1
         if int(status) != K.OK:
             break
-        amp = np.array([orbit_amplitude(d[1:k, j : j + 2].T) for j in cols])
+        amp = np.array([orbit_amplitude(d[k0 + 1 : k, j : j + 2].T) for j in cols])
         if prev is not None:  # every judged node against its own last window
             still = np.abs(amp - prev) * tail > tolerance * amp
             calm = 0 if np.any(still) else calm + 1
             if calm >= 2:
                 break
         prev = amp
-    t, d, i, v, f, b, c = (np.concatenate(p) for p in zip(*parts, strict=True))
+    t, d, i, v, f, b, c = (a[:k] for a in rec)
     res = make_result(plant, "fast", model, STATUS[int(status)], t, d, i, v, f, b, c, speed, x)
-    steps = (len(parts) - 1) * n_w + max(len(parts[-1][0]) - (len(parts) == 1), 0) * stride
+    steps = (n_run - 1) * n_w + max(k - k0 - 1, 0) * stride
     return replace(res, wall_time_s=time.perf_counter() - t0, n_steps=steps)

@@ -442,8 +442,38 @@ def n_inputs(model):
     return 3 * m + 2 * model.n_catchers + 2 * model.n_unbalances + model.gyro_n + 1
 
 
+def recording(n_rows: int, n_disp: int, n_channels: int, n_branches: int, n_catchers: int):
+    """The recording arrays of `etd2` for ``n_rows`` samples: t (s), displacement rows
+    (m), currents (A), voltages (V), forces (N), gap flux densities (T), catcher forces
+    (N) and torques (N·m).
+
+    Parameters
+    ----------
+    n_rows : int
+        Samples.
+    n_disp : int
+        Recorded displacement rows of Y.
+    n_channels : int
+        Channels.
+    n_branches : int
+        Circuit branches.
+    n_catchers : int
+        Catchers.
+
+    Returns
+    -------
+    tuple of ndarray
+        (t, d, i, v, f, b, c), zero-filled.
+    """
+    return (np.zeros(n_rows), np.zeros((n_rows, n_disp)), np.zeros((n_rows, n_channels)),
+            np.zeros((n_rows, n_channels)), np.zeros((n_rows, n_channels)),
+            np.zeros((n_rows, n_branches)), np.zeros((n_rows, 3 * n_catchers)))  # fmt: skip
+
+
 @_jit
-def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_nodes_max, u_start):
+def etd2(
+    Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_nodes_max, u_start, rec, k0
+):
     """Integrate n_steps of ETD2 from x0 at t0; record every ``stride`` steps.
 
     At each step the correction inputs u_n are evaluated at (t_n, x_n) in the order of
@@ -467,8 +497,14 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
     returned by a previous call), or an empty array to start with one first-order
     (ETD1) step.
 
-    Returns (status, n_recorded, t, displacements, currents, voltages, forces, gap flux
-    densities, catcher forces/torques, final state, inputs of the step before the end).
+    ``rec``: the recording arrays (t, displacements, currents, voltages, forces, gap flux
+    densities, catcher forces/torques; `recording` makes them), written from row ``k0``
+    on: a run in windows records into one set of arrays (a window's first sample
+    rewrites the last one's end with the same values) instead of concatenating copies.
+
+    Returns (status, the row after the last recorded, t, displacements, currents,
+    voltages, forces, gap flux densities, catcher forces/torques, final state, inputs of
+    the step before the end).
     """
     n = x0.shape[0]
     nu = n_inputs(model)
@@ -488,14 +524,8 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
     isat, amp_idx, amp_c = limit.limit, limit.index, limit.gain
     nbear = bnodes.shape[0]
     nbr = circ.tail.shape[0]
-    n_rec = n_steps // stride + 1
-    t_rec = np.zeros(n_rec)
-    d_rec = np.zeros((n_rec, rec_rows.shape[0]))
-    i_rec = np.zeros((n_rec, nch))
-    v_rec = np.zeros((n_rec, nch))
-    f_rec = np.zeros((n_rec, nch))
-    b_rec = np.zeros((n_rec, nbr))
-    c_rec = np.zeros((n_rec, 3 * ncat))
+    t_rec, d_rec, i_rec, v_rec, f_rec, b_rec, c_rec = rec
+    k_end = min(k0 + n_steps // stride + 1, t_rec.shape[0])
     u = np.zeros(nu)
     u_prev = np.zeros(nu)
     ua = np.zeros(act.shape[0])  # the active inputs u_n and their change u_n − u_{n−1}
@@ -513,7 +543,7 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
     work_L = work.L
     x = x0.copy()
     xn = np.zeros(n)
-    k_rec = 0
+    k_rec = k0
     status = OK
     for step in range(n_steps + 1):
         # ---- u_n at (t_n, x_n); u_prev holds u_{n−1} (u_0 on the first step: ETD1 start)
@@ -618,7 +648,7 @@ def etd2(Phi, G1, G2, x0, t0, h, n_steps, stride, model, limit, rec_rows, n_node
                 u_prev[j] = u_start[j] if u_start.shape[0] == nu else u[j]
         if st != OK:
             status = st
-        if recorded and k_rec < n_rec:
+        if recorded and k_rec < k_end:
             t_rec[k_rec] = t0 + step * h
             for j in range(rec_rows.shape[0]):
                 d_rec[k_rec, j] = Y[rec_rows[j]]

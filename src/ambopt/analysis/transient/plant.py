@@ -105,7 +105,7 @@ class CircuitTable:
         Returns
         -------
         Circuit
-            The named tuple ``kernels.solve_bearing`` and ``kernels.inputs`` read.
+            The named tuple ``kernels.solve_bearing`` and ``kernels.etd2`` read.
         """
         return Circuit(
             bbr=self.bbr, bnodes=self.bnodes, tail=self.tail, head=self.head, R0=self.R0,
