@@ -111,7 +111,7 @@ def test_isotropic_rotor_modes_from_the_half_size_problem(elements, rpm):
     g = Mo._velocity_scale(s.M, s.K)
     with one_blas_thread():
         ref, vref = Mo._dense_eig(*sub, g)
-        lam, vec = Mo._isotropic_eig(*sub, g, lat)
+        lam, vec = Mo._isotropic_eig(Mo._standard_form(*sub, g), lat)
     assert lam.size == ref.size == 2 * lat.size
     d = np.abs(lam[:, None] - ref[None, :])
     rows, cols = linear_sum_assignment(d / np.maximum(np.abs(ref), 1.0)[None, :])
@@ -126,4 +126,4 @@ def test_isotropic_rotor_modes_from_the_half_size_problem(elements, rpm):
     assert max(residual(x, q) for x, q in zip(lam, vec.T, strict=True)) <= 10 * worst
     K2 = K.copy()
     K2[1, 1] *= 1.5  # the first node's z stiffness
-    assert Mo._isotropic_eig(M, Dm, K2, g, lat) is None
+    assert Mo._isotropic_eig(Mo._standard_form(M, Dm, K2, g), lat) is None

@@ -37,8 +37,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
-import scipy.sparse as sp
 from numpy.typing import NDArray
+
+from ..rotor.assembly import csr_entries
 
 __all__ = [
     "SignedPermutation",
@@ -268,13 +269,9 @@ def commutes(X: Any, S: SignedPermutation) -> bool:
         True when every entry of X − S X Sᵀ is within 1e-12 of √(row max × column max)
         of |X| at its place.
     """
-    C = sp.csr_matrix(X)
-    if not C.has_canonical_format:  # on a copy: sp.csr_matrix shares a CSR's arrays
-        C = C.copy()
-        C.sum_duplicates()  # canonical: each row's columns sorted, no repeats
+    C, row = csr_entries(X)  # canonical: each row's columns sorted, no repeats
     n = C.shape[0]
     data = C.data
-    row = np.repeat(np.arange(n), np.diff(C.indptr))
     col = C.indices.astype(np.int64)
     key = row * n + col  # ascending
     # S X Sᵀ has sign_i sign_j X[i, j] at (perm i, perm j)

@@ -21,7 +21,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 
-from ..rotor.assembly import submatrix
+from ..rotor.assembly import csr_entries, submatrix
 from ..system.closed_loop import ClosedLoop, build_closed_loop, has_loops
 from ..system.model import System
 from .isotropy import (
@@ -154,7 +154,10 @@ class Modes:
     extra_max_real: float = -np.inf  # eigenvalues not listed but judged (electronics)
 
 
-def _dense_eig(M, D, K, g: float | None = None) -> tuple[NDArray, NDArray]:
+def _dense_eig(M, D, K, g: float | None = None, lateral: NDArray | None = None):
+    """All eigenpairs (λ, q) of (λ²M + λD + K) q = 0, dense; with ``lateral`` (the
+    group's system DOFs, all lateral) an isotropic group by the half-order problem
+    (`_isotropic_eig`)."""
     n = M.shape[0]
     g = _velocity_scale(M, K) if g is None else g
     Md, Dd, Kd = (np.asarray(a.toarray() if sp.issparse(a) else a, dtype=float) for a in (M, D, K))
@@ -162,12 +165,15 @@ def _dense_eig(M, D, K, g: float | None = None) -> tuple[NDArray, NDArray]:
     # otherwise.  The velocity scaling makes the lowest eigenvalues of the shipped rotors
     # 100× more accurate (6e-11 against 9e-9 of Newton-refined ones, tests).
     A = _standard_form(Md, Dd, Kd, g)
-    if A is not None:
-        lam, vec = sla.eig(A)
-    else:
+    if A is None:
         A = np.block([[np.zeros((n, n)), g * np.eye(n)], [-Kd / g, -Dd]])
         B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), Md]])
         lam, vec = sla.eig(A, B)
+        return lam, vec[:n]
+    got = _isotropic_eig(A, lateral) if lateral is not None else None
+    if got is not None:
+        return got
+    lam, vec = sla.eig(A)
     return lam, vec[:n]
 
 
@@ -184,21 +190,20 @@ def _standard_form(M: NDArray, D: NDArray, K: NDArray, g: float) -> NDArray | No
     return np.block([[np.zeros((n, n)), g * np.eye(n)], [-MiK / g, -MiD]])
 
 
-def _isotropic_eig(M: NDArray, D: NDArray, K: NDArray, g: float, dofs: NDArray) -> tuple | None:
-    """`_dense_eig` of the lateral DOFs ``dofs`` of an isotropic rotor from the complex
-    problem of half the order (`analysis.isotropy`), or None when they are not isotropic
-    (or M has no Cholesky factor).
+def _isotropic_eig(A: NDArray, dofs: NDArray) -> tuple | None:
+    """The eigenpairs of the standard form A (`_standard_form`) of the lateral DOFs
+    ``dofs`` of an isotropic rotor from the complex problem of half the order
+    (`analysis.isotropy`), as (λ, q); None when they are not isotropic.
 
     With J's pairs (a, b) of the states [q, q̇/γ], A_c = A[a, a] + i A[b, a]; its
     eigenpair (λ, w) is A's with x[a] = w, x[b] = −i w (J x = i x), and the conjugate
     pair (λ̄, x̄) is the other half of A's spectrum.  At 28 lateral DOFs the solve takes
     a third of the real one's time."""
     q = lateral_pairs(dofs)
-    A = _standard_form(M, D, K, g) if q is not None else None
-    if A is None:
+    if q is None:
         return None
     a, b = q
-    n = M.shape[0]
+    n = dofs.size
     Ac = complex_half(A, np.concatenate([a, n + a]), np.concatenate([b, n + b]))
     if Ac is None:
         return None
@@ -243,10 +248,8 @@ def _dense_eig_split(M, D, K, groups: list[NDArray] | None) -> tuple[NDArray, ND
     lams, vecs = [], []
     for k, idx in enumerate(groups):
         ix = np.ix_(idx, idx)
-        sub = [a[ix] for a in dense]
         # the lateral group (the first) of an isotropic rotor by the half-size problem
-        got = _isotropic_eig(*sub, g, idx) if k == 0 else None
-        lam, v = got if got is not None else _dense_eig(*sub, g)
+        lam, v = _dense_eig(*(a[ix] for a in dense), g, lateral=idx if k == 0 else None)
         V = np.zeros((n, lam.size), dtype=complex)
         V[idx] = v
         lams.append(lam)
@@ -303,12 +306,10 @@ def _norm1(X: Any) -> float:
 
 
 def _entries(X: Any) -> tuple[NDArray, NDArray, NDArray]:
-    """Rows, columns and values of a sparse X's stored entries (a CSR's read off its
-    index arrays: a COO copy costs 0.2 ms at 42 DOFs)."""
-    if sp.isspmatrix_csr(X) or isinstance(X, sp.csr_array):
-        return np.repeat(np.arange(X.shape[0]), np.diff(X.indptr)), X.indices, X.data
-    c = sp.coo_matrix(X)
-    return c.row, c.col, c.data
+    """Rows, columns and values of a sparse X's stored entries (read off a CSR's index
+    arrays: a COO copy costs 0.2 ms at 42 DOFs)."""
+    C, rows = csr_entries(X)
+    return rows, C.indices, C.data
 
 
 def _symmetries(

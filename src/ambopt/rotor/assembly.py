@@ -23,6 +23,7 @@ __all__ = [
     "RotorModel",
     "assemble",
     "build_rotor",
+    "csr_entries",
     "disk_props",
     "lateral_dofs",
     "submatrix",
@@ -48,6 +49,30 @@ def lateral_dofs(n_dof: int) -> NDArray:
     return np.sort(np.concatenate([np.arange(k, n_dof, 6) for k in ks]))
 
 
+def csr_entries(X: Any) -> tuple[sp.csr_matrix, NDArray]:
+    """X as a canonical CSR (each row's columns sorted, no repeats) and the row of each of
+    its stored entries (its ``indices`` and ``data`` give the columns and values).
+
+    Parameters
+    ----------
+    X : scipy.sparse matrix
+        Any sparse format.
+
+    Returns
+    -------
+    C : scipy.sparse.csr_matrix
+        X itself when it is a canonical CSR, else a canonical copy (a caller's matrix is
+        never changed in place).
+    rows : ndarray of int
+        The row of each stored entry, in storage order.
+    """
+    C = sp.csr_matrix(X)
+    if not C.has_canonical_format:  # on a copy: sp.csr_matrix shares a CSR's arrays
+        C = C.copy()
+        C.sum_duplicates()
+    return C, np.repeat(np.arange(C.shape[0]), np.diff(C.indptr))
+
+
 def submatrix(X: Any, idx: NDArray, dense: bool = False) -> Any:
     """X[idx][:, idx] for sorted ``idx``, as a dense array or CSR, in one pass over the
     entries of a CSR X (a third of the time of scipy's two fancy-indexing steps).  The
@@ -70,14 +95,11 @@ def submatrix(X: Any, idx: NDArray, dense: bool = False) -> Any:
     """
     if not sp.issparse(X):
         return np.asarray(X)[np.ix_(idx, idx)]
-    X = sp.csr_matrix(X)
-    if not X.has_canonical_format:  # on a copy: sp.csr_matrix shares a CSR's arrays
-        X = X.copy()
-        X.sum_duplicates()
+    X, rows = csr_entries(X)
     n, m = X.shape[0], idx.size
     pos = np.full(n, -1)
     pos[idx] = np.arange(m)
-    r = pos[np.repeat(np.arange(n), np.diff(X.indptr))]
+    r = pos[rows]
     k = pos[X.indices]
     keep = (r >= 0) & (k >= 0)
     if dense:
