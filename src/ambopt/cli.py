@@ -205,7 +205,7 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
     from .optimize.problem import load_problem
     from .optimize.run import ExecutorFailedError, make_evaluator, run_optimization
     from .optimize.store import StoreError
-    from .report.optimization import write_run
+    from .report.optimization import convergence_line, write_run
 
     prob, base = load_problem(args.problem)
     for name in ("population", "generations"):
@@ -228,6 +228,19 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
     executor, renew, close = _executor(args)
     gens = args.generations or prob.algorithm.generations
     tty = sys.stderr.isatty()
+    from .optimize.problem import TerminationConfig
+
+    crit = prob.termination or TerminationConfig()
+    window = crit.window
+    if prob.termination is not None or args.until_converged:
+        unit = "iterations" if (args.algorithm or prob.algorithm.name) == "surrogate" else (
+            "generations")  # fmt: skip
+        cap = "the budget" if unit == "iterations" else f"cap {gens}"
+        print(
+            f"stopping when the archive's hypervolume grows by less than "
+            f"{100 * crit.tolerance:g} % over {window} {unit} ({cap})",
+            flush=True,
+        )
 
     def progress(done: int, total: int) -> None:
         if tty:
@@ -248,10 +261,15 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
         head = (f"iteration {info['generation'] - 1:3d}, {info['evaluations']}/{budget} true"
                 if surrogate else f"gen {info['generation']:4d}/{gens}: "
                 f"{info['evaluations']}")  # fmt: skip
+        change = info.get("hypervolume_change")
+        grew = (f"{100 * change:+.2f} % over {window}" if change is not None
+                else f"window {window}")  # fmt: skip
         print(
             f"{head} evaluations "
             f"({info['computed']} computed), {info['feasible']} feasible, front "
-            f"{info['front']}, hypervolume {info['hypervolume']:.4f}, {info['seconds']:.1f} s",
+            f"{info['front']}, hypervolume {info['hypervolume']:.4f}; archive "
+            f"{info['archive_front']}, {info['archive_hypervolume']:.4f} ({grew}); "
+            f"{info['seconds']:.1f} s",
             flush=True,
         )
 
@@ -262,7 +280,7 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
             prob, evaluator, out, executor, algorithm=args.algorithm,
             population=args.population, generations=args.generations, seed=args.seed,
             resume=args.resume, renew=renew, on_progress=progress, on_generation=generation,
-            initial=initial,
+            initial=initial, until_converged=args.until_converged,
         )  # fmt: skip
     except (FileExistsError, StoreError) as exc:
         raise UsageError(str(exc)) from None
@@ -283,6 +301,7 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
     finally:
         close()
     files = write_run(result, out, evaluator)
+    print(f"  {convergence_line(result.convergence)}", flush=True)
     print(f"  {len(result.front)} Pareto designs; wrote {len(files)} files; "
           f"report: {out / 'report.html'}")  # fmt: skip
     return 0
@@ -335,7 +354,15 @@ def _parser() -> argparse.ArgumentParser:
     o.add_argument("--seed", type=int)
     o.add_argument("--algorithm", choices=["nsga2", "ncga", "surrogate"])
     o.add_argument("--population", type=int)
-    o.add_argument("--generations", type=int)
+    o.add_argument(
+        "--generations", type=int, help="generations (with a stopping criterion: the cap)"
+    )
+    o.add_argument(
+        "--until-converged",
+        action="store_true",
+        help="stop when the archive's hypervolume has converged ([termination] "
+        "of the problem, default: below 0.1 %% growth over 20 generations)",
+    )
     o.add_argument("--initial", metavar="CSV",
                    help="start the first population from these designs (a column per design "
                         "variable, as an earlier run's pareto.csv), the rest random")  # fmt: skip

@@ -6,7 +6,6 @@ which the CLI reports with exit code 2 and no traceback.
 
 from __future__ import annotations
 
-import copy
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -161,14 +160,39 @@ def apply_overrides(config: SystemConfig, overrides: Mapping[str, Any]) -> Syste
 
 
 def _set_paths(data: dict[str, Any], overrides: Mapping[str, Any], src: str) -> dict[str, Any]:
-    out = copy.deepcopy(data)
+    """``data`` with the dotted paths set: a new tree that copies the dicts and lists along
+    the paths and shares every other branch with ``data``, which is left as it is (a
+    deep copy of a whole system config cost an optimization half a millisecond a
+    design)."""
+    out = dict(data)
+    fresh = {id(out)}  # containers of the new tree (each copied once)
+
+    def child(node: Any, k: str) -> Any:
+        if isinstance(node, list):
+            key: Any = int(k)
+            nxt = node[key]
+        elif isinstance(node, dict):
+            key = k
+            nxt = node.get(k)
+            if nxt is None:
+                nxt = node[k] = {}
+                fresh.add(id(nxt))
+                return nxt
+        else:
+            raise TypeError(k)
+        if isinstance(nxt, dict | list) and id(nxt) not in fresh:
+            nxt = dict(nxt) if isinstance(nxt, dict) else list(nxt)
+            fresh.add(id(nxt))
+            node[key] = nxt
+        return nxt
+
     problems = []
     for path, value in overrides.items():
         keys = path.split(".")
         node: Any = out
         try:
             for k in keys[:-1]:
-                node = node[int(k)] if isinstance(node, list) else node.setdefault(k, {})
+                node = child(node, k)
             last = keys[-1]
             if isinstance(node, list):
                 node[int(last)] = value

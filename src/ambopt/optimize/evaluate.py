@@ -20,7 +20,6 @@ recorded.  The function never raises.
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 import math
@@ -168,7 +167,7 @@ class Evaluator:
                 for p in d.paths:
                     sets[p] = val
         base = self.base_data()
-        data = _set_paths(copy.deepcopy(base), self._expand(base, sets), "design")
+        data = _set_paths(base, self._expand(base, sets), "design")  # base left as it is
         return parse_config(data, "design")
 
     # ------------------------------------------------------------------ evaluation
@@ -248,6 +247,67 @@ class Evaluator:
         e = Evaluation(x, objs, cons, viol, cv, passed, status, reason,
                        time.perf_counter() - t0, _jsonable(extra))  # fmt: skip
         return e, results
+
+    # ------------------------------------------------------------------ cheap constraints
+    def cheap_specs(self) -> list:
+        """The problem's closed-form constraints: those of the geometry stage that read
+        the actuators' geometric feasibility (``bearings.*.constraints.…``) or the
+        variables; what a surrogate search evaluates exactly (``cheap_constraints``)."""
+        if not self.stages or self.stages[0] != "geometry":
+            return []
+        return [c for c in self.problem.constraints
+                if pipeline.stage_of(c.key) == "geometry"
+                and (c.key.startswith("variables.") or ".constraints." in c.key)]  # fmt: skip
+
+    @property
+    def has_cheap_constraints(self) -> bool:
+        """Whether the problem has closed-form constraints (``cheap_specs``)."""
+        return bool(self.cheap_specs())
+
+    def cheap_constraints(self, X) -> np.ndarray:
+        """The closed-form constraints of designs X (rows), ≤ 0 where satisfied: per
+        ``cheap_specs`` item (value − limit, or limit − value for ``>=``, over its scale;
+        0 or 1 for ``op = "true"``), and a last column, 0 when the design's config and
+        actuators can be built and 1 when they cannot (then every column is 1).  The
+        geometry stage's verdict on these constraints, without its circuit solutions:
+        about a millisecond a design, mostly the config's validation.
+
+        Parameters
+        ----------
+        X : array_like
+            Designs, shape (n, n_var), in the variables' units.
+
+        Returns
+        -------
+        ndarray
+            Shape (n, len(cheap_specs()) + 1).
+        """
+        specs = self.cheap_specs()
+        out = np.ones((len(X), len(specs) + 1))
+        for i, x in enumerate(X):
+            x = [float(v) for v in x]
+            try:
+                run = pipeline.Run(self.config(x, "operation"), None, self._wanted)
+                acts = run.actuators()
+                results: dict[str, Any] = {"variables": self.values(x), "bearings": [
+                    {"name": b.name,
+                     "constraints": [c.to_dict() for c in acts[b.name].constraints()]
+                     if b.name in acts else []} for b in run.config.bearings]}  # fmt: skip
+            except Exception:  # an impossible design: every column violated
+                continue
+            for j, c in enumerate(specs):
+                vals = lookup(results, c.key)
+                scale = c.scale or max(abs(c.limit), 1.0)
+                if c.op == "true":
+                    out[i, j] = 0.0 if vals and all(v is True for v in vals) else 1.0
+                    continue
+                nums = [float(v) for v in vals if _finite(v)]
+                if not vals or len(nums) < len(vals):
+                    continue  # missing or non-finite: violated
+                worst = max(nums) if c.op == "<=" else min(nums)
+                out[i, j] = (worst - c.limit if c.op == "<=" else c.limit - worst) / scale
+            out[i, -1] = 0.0
+        return out
 
     @staticmethod
     def _reduce(vals: list[Any], how: str) -> float:

@@ -58,6 +58,7 @@ __all__ = [
     "ObjectiveSpec",
     "ProblemConfig",
     "SurrogateConfig",
+    "TerminationConfig",
     "Variable",
     "load_problem",
     "lookup",
@@ -174,7 +175,20 @@ class AlgorithmConfig(_Strict):
     crossover_eta: Eta = 15.0
     mutation_eta: Eta = 20.0
     ncga_sort_noise: Frac = 0.1
+    # significant digits of the objectives and violations the search ranks by (the store
+    # keeps every digit; 17: no rounding): optimize.ranking
+    rank_digits: Annotated[int, _NUMBER, Field(ge=3, le=17)] = 6
     surrogate: SurrogateConfig = SurrogateConfig()
+
+
+class TerminationConfig(_Strict):
+    """``[termination]``: stop when the archive of non-dominated feasible designs has
+    grown its hypervolume by less than ``tolerance`` (relative) over the last ``window``
+    generations (surrogate iterations); ``algorithm.generations`` (the surrogate's budget)
+    stays the cap.  ``optimize.convergence``."""
+
+    tolerance: Annotated[float, _NUMBER, Field(gt=0, le=1, allow_inf_nan=False)] = 1e-3
+    window: Annotated[int, _NUMBER, Field(ge=1, le=10000)] = 20
 
 
 class ProblemConfig(_Strict):
@@ -189,6 +203,7 @@ class ProblemConfig(_Strict):
     objectives: list[ObjectiveSpec] = Field(min_length=1, max_length=6)
     constraints: list[ConstraintSpec] = Field(default_factory=list)
     algorithm: AlgorithmConfig = AlgorithmConfig()
+    termination: TerminationConfig | None = None
 
     @model_validator(mode="after")
     def _names(self) -> ProblemConfig:

@@ -3,12 +3,19 @@
 
 Objectives enter the search normalized by the problem's reference bounds,
 z = (value − best) / (worst − best) (0 at best, 1 at worst, whatever the sense), and one
-aggregated constraint, the staged violation CV of ``evaluate``.  A design without finite
-objectives gets z = 2 (only its CV matters under constraint domination).  Each
+aggregated constraint, the staged violation CV of ``evaluate``; both are taken at
+``algorithm.rank_digits`` significant digits (``optimize.ranking``: another BLAS kernel
+or processor then takes the same path), the store keeps every digit.  A design without
+finite objectives gets z = 2 (only its CV matters under constraint domination).  Each
 generation: its evaluations are taken from the store or submitted to the executor and
-stored the moment they finish; then a checkpoint row (population, objectives, violations,
-hypervolume) and one progress line.  ``resume`` replays the same seeded search over the
-stored evaluations and continues after the last one.
+stored the moment they finish; every feasible non-dominated design joins the run's
+archive (``optimize.convergence``); then a checkpoint row (population, objectives,
+violations, the population's and the archive's hypervolume and the archive's growth over
+the convergence window) and one progress line.  With a ``[termination]`` table (or
+``until_converged``) the run stops once the archive's hypervolume grows by less than the
+tolerance over the window; the run's ``convergence`` says whether it did, either way.
+``resume`` replays the same seeded search over the stored evaluations and continues after
+the last one.
 """
 
 from __future__ import annotations
@@ -25,8 +32,10 @@ from typing import Any
 import numpy as np
 from pymoo.core.problem import Problem
 
+from .convergence import ParetoArchive, convergence_verdict, relative_change
 from .evaluate import Evaluation, Evaluator
-from .problem import ProblemConfig
+from .problem import ProblemConfig, TerminationConfig
+from .ranking import round_significant
 from .store import Store, StoreError, design_key
 
 __all__ = [
@@ -186,6 +195,7 @@ class RunResult:
     n_evaluations: int = 0
     n_computed: int = 0
     seconds: float = 0.0
+    convergence: dict[str, Any] = field(default_factory=dict)
 
     @property
     def front(self) -> list[int]:
@@ -249,11 +259,17 @@ def hypervolume(
 
 
 def _normalize(problem: ProblemConfig, ev: Evaluation) -> np.ndarray:
+    """The normalized objectives of an evaluation, from its values rounded to the
+    problem's ``rank_digits``."""
     z = np.empty(len(problem.objectives))
+    raw = [ev.objectives[k] if k < len(ev.objectives) else math.nan
+           for k in range(len(problem.objectives))]  # fmt: skip
+    vals = round_significant([math.nan if v is None else float(v) for v in raw],
+                             problem.algorithm.rank_digits)  # fmt: skip
     for k, o in enumerate(problem.objectives):
-        v = ev.objectives[k] if k < len(ev.objectives) else math.nan
+        v = vals[k]
         best, worst = o.reference
-        if v is None or not math.isfinite(v):
+        if not math.isfinite(v):
             z[k] = 2.0
             continue
         z[k] = (v - best) / (worst - best)
@@ -317,9 +333,13 @@ def run_optimization(
     on_progress: Callable[[int, int], None] | None = None,
     on_generation: Callable[[dict[str, Any]], None] | None = None,
     initial: np.ndarray | None = None,
+    until_converged: bool = False,
 ) -> RunResult:
     """Run (or resume) an optimization; see the module docstring.
 
+    ``until_converged``: stop on the convergence criterion, the problem's
+    ``[termination]`` or its defaults (``optimize.convergence``), the generation count
+    (the surrogate's budget) being the cap.
     ``renew`` makes a new executor when ``executor`` (a process pool) breaks.  The store is
     locked while the run goes on and closed however the run ends.  ``initial``: designs
     (rows of the problem's variables, ``optimize.initial.read_initial``) that start the
@@ -360,8 +380,9 @@ def run_optimization(
         if store.existed and not resume:
             raise FileExistsError(f"{db_path} exists: pass --resume to continue it, or "
                                   "another --out")  # fmt: skip
+        stop = problem.termination or (TerminationConfig() if until_converged else None)
         return _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed,
-                    store.existed, on_progress, on_generation, initial)  # fmt: skip
+                    store.existed, on_progress, on_generation, initial, stop)  # fmt: skip
     finally:
         store.close()
 
@@ -387,7 +408,9 @@ def run_settings(
     from .initial import initial_digest
 
     fingerprint = getattr(evaluator, "fingerprint", None)
-    out = {"problem": problem.model_dump(mode="json"), "algorithm": name,
+    # [termination] decides only where the same path stops, as the generation count does
+    dump = problem.model_dump(mode="json", exclude={"termination"})
+    out = {"problem": dump, "algorithm": name,
            "population": pop, "seed": seed, "ambopt_version": __version__,
            **(fingerprint() if callable(fingerprint) else {})}  # fmt: skip
     if initial is not None:
@@ -421,7 +444,7 @@ def _short(v: Any) -> str:
 
 
 def _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed, existed,
-         on_progress, on_generation, initial) -> RunResult:  # fmt: skip
+         on_progress, on_generation, initial, stop) -> RunResult:  # fmt: skip
     stored_initial = store.meta("initial")
     if initial is None and stored_initial is not None:  # a resume replays its start
         from .initial import check_initial
@@ -478,17 +501,38 @@ def _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed, exi
         state["n_eval"] += len(X)
         last["evals"] = evs
         Z = np.array([_normalize(problem, e) for e in evs])
-        cv = np.array([max(float(e.cv), 0.0) for e in evs])
+        cv = round_significant([max(float(e.cv), 0.0) for e in evs], digits)
+        archive.add(Z, cv)
         return Z, cv
+
+    digits = problem.algorithm.rank_digits
+    archive = ParetoArchive(len(problem.objectives))
+    crit = stop or TerminationConfig()  # the verdict's criterion when the run does not stop on it
+    hv_archive: list[float] = []
+
+    def converging(info: dict[str, Any]) -> bool:
+        """Add the archive's state to a generation's row; True when the run should stop."""
+        hv_archive.append(archive.hypervolume())
+        change = relative_change(hv_archive, crit.window)
+        info.update({"archive_front": archive.size, "archive_hypervolume": hv_archive[-1],
+                     "hypervolume_change": change})  # fmt: skip
+        return stop is not None and change is not None and change < stop.tolerance
+
+    def verdict(stopped: bool) -> dict[str, Any]:
+        v = convergence_verdict(hv_archive, crit.tolerance, crit.window)
+        v["stopped_on_convergence"] = stopped
+        v["criterion"] = "termination" if stop is not None else "default (not used to stop)"
+        return v
 
     if name == "surrogate":
         return _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, seed,
-                              t_start, on_generation)  # fmt: skip
+                              t_start, on_generation, converging, verdict)  # fmt: skip
     proxy = _Proxy(problem, batch)
     algo = _algorithm(problem, name, pop, initial)
     algo.setup(proxy, seed=seed, termination=("n_gen", n_gen), verbose=False)
     history: list[dict[str, Any]] = []
-    while algo.has_next():
+    stopped = False
+    while algo.has_next() and not stopped:
         state["gen"] = len(history) + 1
         algo.next()
         P = algo.pop
@@ -505,6 +549,7 @@ def _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed, exi
             "hypervolume": hv,
             "seconds": time.perf_counter() - t_start,
         }
+        stopped = converging(info)
         history.append(info)
         store.checkpoint(info["generation"], {**info, "X": P.get("X"), "Z": Z, "cv": cv})
         if on_generation:
@@ -518,11 +563,11 @@ def _run(store, problem, evaluator, executor, renew, name, pop, n_gen, seed, exi
     cv = np.maximum(P.get("G")[:, 0], 0.0)
     store.set_meta("history", history)
     return RunResult(problem, X, Z, cv, evs, history, state["n_eval"], state["n_computed"],
-                     time.perf_counter() - t_start)  # fmt: skip
+                     time.perf_counter() - t_start, verdict(stopped))  # fmt: skip
 
 
 def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, seed, t_start,
-                   on_generation) -> RunResult:  # fmt: skip
+                   on_generation, converging, verdict) -> RunResult:  # fmt: skip
     """The surrogate-assisted loop (``optimize.surrogate``) over the driver's store and
     executor: each iteration's true evaluations go through ``batch`` (taken from the store
     when a resumed run replays them), then a checkpoint row and one progress line."""
@@ -545,8 +590,9 @@ def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, se
         return Z, cv
 
     history: list[dict[str, Any]] = []
+    stopped = [False]
 
-    def on_iteration(it: int, arc) -> None:
+    def on_iteration(it: int, arc) -> bool:
         Zs = np.where(np.isfinite(arc.Z), arc.Z, 2.0)
         front = pareto_indices(Zs, arc.cv)
         info = {
@@ -558,11 +604,13 @@ def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, se
             "hypervolume": hypervolume(Zs, arc.cv, front=front),
             "seconds": time.perf_counter() - t_start,
         }
+        stopped[0] = converging(info)
         history.append(info)
         store.checkpoint(info["generation"], {**info, "X": arc.X, "Z": Zs, "cv": arc.cv})
         state["gen"] = it + 2  # the generation the next evaluations are stored under
         if on_generation:
             on_generation(info)
+        return stopped[0]
 
     state["gen"] = 1
     cheap = evaluator.cheap_constraints if getattr(evaluator, "has_cheap_constraints",
@@ -576,4 +624,4 @@ def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, se
     Z = np.where(np.isfinite(arc.Z), arc.Z, 2.0)
     store.set_meta("history", history)
     return RunResult(problem, X, Z, arc.cv, evs, history, state["n_eval"], state["n_computed"],
-                     time.perf_counter() - t_start)  # fmt: skip
+                     time.perf_counter() - t_start, verdict(stopped[0]))  # fmt: skip

@@ -281,7 +281,7 @@ def surrogate_search(
     population: int,
     seed: int,
     cheap: Callable[[NDArray], NDArray] | None = None,
-    on_iteration: Callable[[int, Archive], None] | None = None,
+    on_iteration: Callable[[int, Archive], bool | None] | None = None,
 ) -> Archive:
     """Run the bi-level loop of the module docstring.
 
@@ -305,7 +305,8 @@ def surrogate_search(
         The problem's cheap constraints of designs X, shape (n, c), ≤ 0 feasible:
         evaluated truly inside the inner search.
     on_iteration : callable, optional
-        Called with the iteration (0: the initial design) and the archive after each.
+        Called with the iteration (0: the initial design) and the archive after each;
+        a true return value ends the search there (a convergence criterion).
 
     Returns
     -------
@@ -322,8 +323,8 @@ def surrogate_search(
     X = latin_hypercube(n0, lower, upper, seed)
     Z, cv = evaluate(X)
     arc = Archive(X, (X - lower) / span, Z, cv)
-    if on_iteration:
-        on_iteration(0, arc)
+    if on_iteration and on_iteration(0, arc):
+        return arc
     models = [Kriging(d, seed + 7 * k) for k in range(n_obj)]
     cv_model = Kriging(d, seed + 997)
     prev: NDArray | None = None
@@ -342,8 +343,8 @@ def surrogate_search(
         Zn, cvn = evaluate(Xn)
         arc = Archive(np.vstack([arc.X, Xn]), np.vstack([arc.U, Cn]), np.vstack([arc.Z, Zn]),
                       np.concatenate([arc.cv, cvn]))  # fmt: skip
-        if on_iteration:
-            on_iteration(it, arc)
+        if on_iteration and on_iteration(it, arc):
+            break
     return arc
 
 

@@ -18,6 +18,7 @@ from .plots import save_figure
 
 __all__ = [
     "chosen_designs",
+    "convergence_line",
     "front_figure",
     "hypervolume_figure",
     "run_summary",
@@ -67,8 +68,41 @@ def run_summary(result) -> dict[str, Any]:
         "n_computed": result.n_computed,
         "seconds": result.seconds,
         "history": result.history,
+        "convergence": _clean(result.convergence),
         "front": front,
     }
+
+
+def convergence_line(conv: dict[str, Any]) -> str:
+    """One sentence on whether a run's front converged (``RunResult.convergence``).
+
+    Parameters
+    ----------
+    conv : dict
+        ``optimize.convergence.convergence_verdict``'s dict (with
+        ``stopped_on_convergence``); empty for a run of an older version.
+
+    Returns
+    -------
+    str
+        The verdict, the archive's growth over the window and the criterion.
+    """
+    if not conv:
+        return "convergence: not recorded (a run of an earlier ambopt)"
+    w, tol, ch = conv["window"], conv["tolerance"], conv.get("change")
+    grew = (f"its hypervolume grew {100 * ch:.3g} % over the last {w} generations"
+            if ch is not None
+            else f"fewer than {w + 1} generations with a feasible front")  # fmt: skip
+    if conv.get("stopped_on_convergence"):
+        head = f"converged: stopped at generation {conv['first_generation']}"
+    elif conv["converged"]:
+        head = "converged"
+    else:
+        head = "NOT converged"
+    return (
+        f"{head}; archive hypervolume {conv['hypervolume']:.4f}, {grew} (criterion: "
+        f"below {100 * tol:g} % over {w})"
+    )
 
 
 def _clean(v: Any) -> Any:
@@ -167,7 +201,11 @@ def hypervolume_figure(summary: dict[str, Any]) -> Figure:
     fig = Figure(figsize=(8, 4))
     ax = fig.subplots()
     g = [r["generation"] for r in h]
-    ax.plot(g, [r["hypervolume"] for r in h], "b-", label="hypervolume")
+    ax.plot(g, [r["hypervolume"] for r in h], "b-", lw=1, label="population")
+    if h and "archive_hypervolume" in h[0]:
+        ax.plot(g, [r["archive_hypervolume"] for r in h], "k-", lw=2,
+                label="archive (every non-dominated design)")  # fmt: skip
+    ax.legend(loc="lower right", fontsize=8)
     ax.set_xlabel("generation")
     ax.set_ylabel("hypervolume (normalized objectives)", color="b")
     ax2 = ax.twinx()
@@ -267,6 +305,7 @@ td,th{{border:1px solid #ccc;padding:2px 6px;font-size:12px}}</style></head><bod
 <p>{summary["n_evaluations"]} evaluations ({summary["n_computed"]} computed in this session),
 {h.get("generation", 0)} generations, {len(summary["front"])} Pareto designs, hypervolume
 {_f(h.get("hypervolume", 0.0))}, {_f(summary["seconds"])} s.</p>
+<p><b>{html.escape(convergence_line(summary.get("convergence") or {}))}</b></p>
 {_plotly_front(summary)}
 <h2>Convergence</h2><img src="hypervolume.png" alt="hypervolume">
 <h2>Pareto front</h2><img src="pareto_front.png" alt="Pareto front">
