@@ -14,8 +14,12 @@ process) and ``homb`` (the ch. 8 study homb_opt_3600, 60 × 150, run by the CLI 
 ``--workers``).  The surrogate budget is ``--budget-analytic`` (default 450, a twentieth)
 and ``--budget-homb`` (default 1800, a fifth).
 
+Each row also gives the front's size at the end of the runs (mean and smallest: the
+surrogate's front is its archive's, a genetic search's its final population's).
+
 Usage: ``python benchmarks/surrogate_compare.py [--problems zdt1,zdt2,zdt3,tnk,homb]
-[--seeds 1,2,3] [--workers 2] [--out benchmarks/results/surrogate]``.
+[--seeds 1,2,3] [--algorithms nsga2,ncga,surrogate] [--workers 2]
+[--out benchmarks/results/surrogate]``.
 """
 
 from __future__ import annotations
@@ -107,6 +111,18 @@ def _curve(run_dir: Path, problem: str, algorithm: str, seed: int) -> list[tuple
     return out
 
 
+def _front_size(run_dir: Path) -> int:
+    """Designs on the run's front (optimization.json of a CLI run; else the last
+    checkpoint's front count)."""
+    js = run_dir / "optimization.json"
+    if js.exists():
+        return len(json.loads(js.read_text())["front"])
+    with sqlite3.connect(str(run_dir / "evaluations.sqlite")) as con:
+        row = con.execute("SELECT data FROM checkpoints ORDER BY generation DESC LIMIT 1"
+                          ).fetchone()  # fmt: skip
+    return int(json.loads(row[0])["front"]) if row else 0
+
+
 def _first_pass(curve: list[tuple], target: float) -> tuple[float, float]:
     for n, hv, sec in curve:
         if hv >= target:
@@ -118,6 +134,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--problems", default="zdt1,zdt2,zdt3,tnk,homb")
     ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--algorithms", default=",".join(ALGORITHMS))
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--budget-analytic", type=int, default=450)
     ap.add_argument("--budget-homb", type=int, default=1800)
@@ -127,13 +144,14 @@ def main() -> None:
     out = Path(args.out)
     problems = args.problems.split(",")
     seeds = [int(s) for s in args.seeds.split(",")]
+    algorithms = [a for a in args.algorithms.split(",") if a]
     curves: dict[tuple, list] = {}
     for problem in problems:
         budget = args.budget_homb if problem == "homb" else args.budget_analytic
         for seed in seeds:
             for alg in ALGORITHMS:
                 run_dir = out / problem / f"{alg}-{seed}"
-                if not args.analyse_only:
+                if not args.analyse_only and alg in algorithms:
                     _run(problem, alg, seed, budget, out, args.workers)
                 if (run_dir / "done").exists():
                     curves[(problem, alg, seed)] = _curve(run_dir, problem, alg, seed)
@@ -144,8 +162,9 @@ def main() -> None:
             for n, hv, sec in c:
                 w.writerow([p, a, s, n, f"{hv:.6f}", f"{sec:.2f}"])
     lines = ["| problem | algorithm | runs | true evaluations | final hypervolume (mean ± sd) "
-             "| evaluations to 95 % of NSGA-II's final (mean) | wall time to it (mean) |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]  # fmt: skip
+             "| evaluations to 95 % of NSGA-II's final (mean) | wall time to it (mean) "
+             "| front designs (mean, fewest) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]  # fmt: skip
     rows = []
     for problem in problems:
         ga = [curves[k][-1][1] for k in curves if k[0] == problem and k[1] == "nsga2"]
@@ -157,22 +176,26 @@ def main() -> None:
             if not runs:
                 continue
             final = np.array([c[-1][1] for c in runs])
+            sizes = [_front_size(out / problem / f"{k[1]}-{k[2]}") for k in curves
+                     if k[0] == problem and k[1] == alg]  # fmt: skip
             hits = np.array([_first_pass(c, target) for c in runs])
             n_eval = np.mean([c[-1][0] for c in runs])
             rows.append([problem, alg, len(runs), n_eval, final.mean(), final.std(),
                          np.nanmean(hits[:, 0]) if np.any(np.isfinite(hits[:, 0])) else np.nan,
                          np.nanmean(hits[:, 1]) if np.any(np.isfinite(hits[:, 1])) else np.nan,
-                         int(np.sum(np.isfinite(hits[:, 0])))])  # fmt: skip
+                         int(np.sum(np.isfinite(hits[:, 0]))), float(np.mean(sizes)),
+                         int(min(sizes))])  # fmt: skip
             r = rows[-1]
             reach = (f"{r[6]:.0f} ({r[8]} of {r[2]} runs)" if np.isfinite(r[6])
                      else "not reached")  # fmt: skip
             wall = f"{r[7]:.0f} s" if np.isfinite(r[7]) else "–"
             lines.append(f"| {problem} | {alg} | {r[2]} | {r[3]:.0f} | {r[4]:.4f} ± {r[5]:.4f} "
-                         f"| {reach} | {wall} |")  # fmt: skip
+                         f"| {reach} | {wall} | {r[9]:.0f}, {r[10]} |")  # fmt: skip
     with open(out / "summary.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["problem", "algorithm", "runs", "evaluations", "hv_mean", "hv_sd",
-                    "evaluations_to_95", "seconds_to_95", "runs_reaching_95"])  # fmt: skip
+                    "evaluations_to_95", "seconds_to_95", "runs_reaching_95", "front_mean",
+                    "front_min"])  # fmt: skip
         w.writerows(rows)
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

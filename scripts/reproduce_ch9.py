@@ -4,6 +4,11 @@ Prints Table 11's objectives and the other published quantities beside ambopt's,
 markdown rows for docs/reproduction.md, with every stage run regardless of the
 constraints.  Run: ``.venv/bin/python scripts/reproduce_ch9.py [reference|corrected ...]
 [unipolar|bias_plus_control ...]``.  Losses are per actuator, as Table 11 gives them.
+
+``--front RUN_DIR`` instead reads a ``hemb_opt_3600`` run: its front (``pareto.csv``) and
+its archive (every feasible non-dominated design of ``evaluations.sqlite``), their static
+load range, and how many of each dominate Table 11's A, B and C (mass of one actuator,
+static load, loss of the whole machine: Table 11's per-actuator loss doubled).
 """
 
 from __future__ import annotations
@@ -53,6 +58,40 @@ def evaluate(point: str, conventions: str, problem: str = "hemb_opt_3600", drive
     return ev, ev(x)
 
 
+def dominating(points: list[tuple[float, float, float]], point: str) -> int:
+    """How many (mass kg, load N, machine loss W) points dominate a Table 11 point."""
+    m, load, loss = TABLE11[point][0], TABLE11[point][1], 2 * TABLE11[point][2]
+    return sum(
+        a <= m and b >= load and c <= loss and (a < m or b > load or c < loss) for a, b, c in points
+    )
+
+
+def front_report(run_dir: str) -> None:
+    """Print the front and archive of a ch. 9 run against Table 11 (module docstring)."""
+    import csv
+    import json
+    import sqlite3
+    from pathlib import Path
+
+    d = Path(run_dir)
+    with open(d / "pareto.csv", newline="") as f:
+        front = [(float(r["mass"]), float(r["static_load"]), float(r["power_loss"]))
+                 for r in csv.DictReader(f)]  # fmt: skip
+    with sqlite3.connect(d / "evaluations.sqlite") as con:
+        feas = [tuple(json.loads(o)) for (o,) in
+                con.execute("SELECT objectives FROM evaluations WHERE cv <= 0")]  # fmt: skip
+    archive = [p for p in feas if not any(
+        q[0] <= p[0] and q[1] >= p[1] and q[2] <= p[2] and q != p for q in feas)]  # fmt: skip
+    for label, pts in (("front", front), ("archive", archive)):
+        loads = [p[1] for p in pts]
+        masses = [p[0] for p in pts]
+        print(
+            f"{label}: {len(pts)} designs, {min(masses):.2f}-{max(masses):.2f} kg, "
+            f"{min(loads):.0f}-{max(loads):.0f} N; dominating A {dominating(pts, 'A')}, "
+            f"B {dominating(pts, 'B')}, C {dominating(pts, 'C')}"
+        )
+
+
 def f_of_c(c: float) -> float:
     """°F of °C."""
     return c * 9 / 5 + 32
@@ -95,6 +134,9 @@ def main(conventions: list[str], drives: list[str]) -> None:
 
 if __name__ == "__main__":
     args = sys.argv[1:]
+    if args[:1] == ["--front"]:
+        front_report(args[1])
+        sys.exit(0)
     main(
         [a for a in args if a in ("reference", "corrected")] or ["reference", "corrected"],
         [a for a in args if a in ("unipolar", "bias_plus_control")] or ["unipolar"],

@@ -105,6 +105,30 @@ def test_select_infill_prefers_the_largest_improvement_and_then_uncertainty():
     assert select_infill(mean2, std2, np.ones(2, bool), front, q=1, kappa=0.0) == [0]
 
 
+def test_select_infill_weighs_feasibility_and_spreads_a_batch():
+    """Front {(0, 1), (1, 0)}.  Gains by hand (reference point 1.1): (0.3, 0.3) adds
+    0.49 − 0 = 0.49 of area below the front's corner (0.7 × 0.7), (0.4, 0.4) 0.36.  Weighed
+    by a probability of feasibility 0.5 against 1, (0.4, 0.4) wins (0.36 > 0.245).  Two
+    candidates 0.01 apart in the unit cube, predicted at (0.2, 0.2) (gain 0.64) and
+    (0.25, 0.19) (0.6075; after the first joins, 0.75 × 0.01 = 0.0075), and a far one at
+    (0.9, 0.195) (after the first, 0.1 × 0.005 = 0.0005): without an exclusion radius the
+    batch takes the neighbour second, with one of 0.05 the far one."""
+    front = np.array([[0.0, 1.0], [1.0, 0.0]])
+    mean = np.array([[0.3, 0.3], [0.4, 0.4]])
+    std = np.zeros((2, 2))
+    ok = np.ones(2, bool)
+    assert select_infill(mean, std, ok, front, q=1, kappa=0.0) == [0]
+    assert select_infill(mean, std, ok, front, q=1, kappa=0.0,
+                         weight=np.array([0.5, 1.0])) == [1]  # fmt: skip
+    mean3 = np.array([[0.2, 0.2], [0.25, 0.19], [0.9, 0.195]])
+    U = np.array([[0.5, 0.5], [0.51, 0.5], [0.9, 0.1]])
+    close = select_infill(mean3, np.zeros((3, 2)), np.ones(3, bool), front, q=2, kappa=0.0)
+    assert close == [0, 1]  # without spreading, the neighbour improves most next
+    spread = select_infill(mean3, np.zeros((3, 2)), np.ones(3, bool), front, q=2, kappa=0.0,
+                           U=U, min_distance=0.05)  # fmt: skip
+    assert spread == [0, 2]
+
+
 class _Settings:
     def __init__(self, **kw):
         self.evaluations, self.initial, self.batch = 40, None, 5
@@ -241,3 +265,72 @@ def test_a_killed_surrogate_run_resumes_to_the_same_front(tmp_path):
     assert _front(cut) == _front(full)
     resumed = json.loads((cut / "optimization.json").read_text())["n_computed"]
     assert n_before + resumed == 80
+
+
+def test_no_true_evaluation_violates_a_closed_form_constraint(tmp_path):
+    """TNK's two constraints are closed-form (the evaluator's cheap constraints): the
+    screened start, the inner search and the filled batches keep every true evaluation
+    inside them, where an unscreened Latin hypercube of the box has about half its designs
+    outside (checked here, so the test can fail)."""
+    from ambopt.optimize.testproblems import AnalyticEvaluator
+
+    prob, base = load_problem(_write(tmp_path, "tc", "analytic:tnk", {"evaluations": 80,
+                                     "batch": 10, "initial": 30}, name="surrogate",
+                                     population=30, generations=100, seed=4))  # fmt: skip
+    ev = make_evaluator(prob, base)
+    r = run_optimization(prob, ev, tmp_path / "tnk")
+    import sqlite3
+
+    with sqlite3.connect(tmp_path / "tnk" / "evaluations.sqlite") as con:
+        X = np.array([json.loads(x) for (x,) in con.execute("SELECT x FROM evaluations")])
+    assert len(X) == 80 == r.n_computed
+    assert np.all(AnalyticEvaluator("tnk").cheap_constraints(X) <= 0)
+    lhs = latin_hypercube(30, np.full(2, 1e-12), np.full(2, np.pi), 4)
+    assert np.mean(np.any(ev.cheap_constraints(lhs) > 0, axis=1)) > 0.3
+
+
+def test_the_rotordynamic_cheap_constraints_are_the_geometry_stage_verdict():
+    """The ch. 8 study's closed-form constraints (the actuators' coil, magnet and size
+    limits) say of 40 random designs exactly what the geometry stage of the full
+    evaluation says (about one in twenty-five of the box passes)."""
+    from ambopt.threads import one_blas_thread
+
+    prob, base = load_problem("examples/homb_opt_3600.toml")
+    ev = make_evaluator(prob, base)
+    assert {c.name for c in ev.cheap_specs()} == {"coil_length", "coil_width", "magnet_arc",
+                                                  "outer_diameter", "actuator_length"}  # fmt: skip
+    lo = np.array([v.lower for v in prob.variables])
+    hi = np.array([v.upper for v in prob.variables])
+    X = lo + np.random.default_rng(2).random((300, lo.size)) * (hi - lo)
+    ok = np.all(ev.cheap_constraints(X) <= 0, axis=1)
+    assert 3 <= ok.sum() <= 60
+    pick = np.concatenate([np.flatnonzero(ok)[:10], np.flatnonzero(~ok)[:30]])
+    with one_blas_thread():
+        for i in pick:
+            e = ev(list(X[i]))
+            passed_geometry = e.stage != "" or e.status == "ok"
+            assert passed_geometry == ok[i], (i, e.reason)
+
+
+def test_no_feasible_design_by_half_the_budget_changes_the_strategy():
+    """Nothing is ever feasible (CV = 1 + x₀): at half the budget the loop says so and
+    spends the rest on a genetic search of true evaluations, which drives the violation
+    down to its infimum 1 (x₀ → 0) rather than exploring the models."""
+    from ambopt.optimize.surrogate import surrogate_search
+
+    notes = []
+
+    def on_iteration(it, arc, note=""):
+        if note:
+            notes.append((len(arc.U), note))
+
+    def evaluate(X):
+        return np.column_stack([X[:, 1], 1 - X[:, 1]]), 1.0 + X[:, 0]
+
+    arc = surrogate_search(np.zeros(3), np.ones(3), 2, evaluate,
+                           _Settings(evaluations=200, initial=20, batch=10), population=20,
+                           seed=3, on_iteration=on_iteration)  # fmt: skip
+    assert len(notes) == 1 and "no feasible design" in notes[0][1]
+    assert 100 <= notes[0][0] < 110  # at the first iteration past half the budget
+    assert len(arc.U) == 200
+    assert arc.cv.min() < 1.01

@@ -258,6 +258,8 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
     def generation(info: dict) -> None:
         if tty:
             print("\r" + " " * 50 + "\r", end="", file=sys.stderr)
+        if info.get("note"):
+            print(f"note: {info['note']}", flush=True)
         head = (f"iteration {info['generation'] - 1:3d}, {info['evaluations']}/{budget} true"
                 if surrogate else f"gen {info['generation']:4d}/{gens}: "
                 f"{info['evaluations']}")  # fmt: skip

@@ -154,7 +154,8 @@ class SurrogateConfig(_Strict):
     the infill designs per iteration; ``inner_generations`` the NSGA-II generations on
     the models per iteration; ``kappa`` the weight of the predicted standard deviation in
     the optimistic infill prediction μ − κσ; ``max_train`` the designs the likelihood fit
-    uses (the best ranks)."""
+    uses (the best ranks); ``local_share`` the share of each batch taken among
+    perturbations of the true front's designs (the rest from the inner search)."""
 
     evaluations: Annotated[int, _NUMBER, Field(ge=4, le=10**6)] | None = None
     initial: Annotated[int, _NUMBER, Field(ge=2, le=10**5)] | None = None
@@ -162,6 +163,7 @@ class SurrogateConfig(_Strict):
     inner_generations: Annotated[int, _NUMBER, Field(ge=1, le=10000)] = 60
     kappa: Annotated[float, _NUMBER, Field(ge=0, le=10, allow_inf_nan=False)] = 1.0
     max_train: Annotated[int, _NUMBER, Field(ge=10, le=5000)] = 200
+    local_share: Frac = 0.5
 
 
 class AlgorithmConfig(_Strict):

@@ -592,7 +592,7 @@ def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, se
     history: list[dict[str, Any]] = []
     stopped = [False]
 
-    def on_iteration(it: int, arc) -> bool:
+    def on_iteration(it: int, arc, note: str = "") -> bool:
         Zs = np.where(np.isfinite(arc.Z), arc.Z, 2.0)
         front = pareto_indices(Zs, arc.cv)
         info = {
@@ -604,6 +604,8 @@ def _run_surrogate(store, problem, evaluator, batch, last, state, pop, n_gen, se
             "hypervolume": hypervolume(Zs, arc.cv, front=front),
             "seconds": time.perf_counter() - t_start,
         }
+        if note:  # a change of strategy (surrogate.surrogate_search)
+            info["note"] = note
         stopped[0] = converging(info)
         history.append(info)
         store.checkpoint(info["generation"], {**info, "X": arc.X, "Z": Zs, "cv": arc.cv})

@@ -92,7 +92,8 @@ def convergence_line(conv: dict[str, Any]) -> str:
     w, tol, ch = conv["window"], conv["tolerance"], conv.get("change")
     grew = (f"its hypervolume grew {100 * ch:.3g} % over the last {w} generations"
             if ch is not None
-            else f"fewer than {w + 1} generations with a feasible front")  # fmt: skip
+            else f"its growth over {w} generations is not yet defined (it needs {w + 1} "
+            "with a feasible design)")  # fmt: skip
     if conv.get("stopped_on_convergence"):
         head = f"converged: stopped at generation {conv['first_generation']}"
     elif conv["converged"]:
