@@ -37,13 +37,16 @@ ZDT1_HV = 0.1 + 2.0 / 3.0 + 0.11
 
 
 def test_round_significant_against_hand_rounded_decimals():
+    from decimal import ROUND_HALF_EVEN, Decimal
+
     got = round_significant([123456789.0, -0.000123456789, 2.5e-12, 0.0, 1.0000005, 9.9999996],
                             6)  # fmt: skip
-    want = [123457000.0, -0.000123457, 2.5e-12, 0.0, 1.000001, 10.0]  # 1.0000005 is below
-    # its decimal (1.00000049999...), so it rounds down: checked by Python's decimal
-    want[4] = float(f"{1.0000005:.5e}")
+    # the double nearest 1.0000005 lies just below the tie: its exact decimal expansion
+    # (Decimal of the double) rounds down
+    double = 1.0000005
+    exact = Decimal(double).quantize(Decimal("0.00001"), rounding=ROUND_HALF_EVEN)
+    want = [123457000.0, -0.000123457, 2.5e-12, 0.0, float(exact), 10.0]
     assert got.tolist() == want
-    assert want[4] in (1.0, 1.000001)
     odd = round_significant([math.nan, math.inf, -math.inf], 4)
     assert math.isnan(odd[0]) and odd[1] == math.inf and odd[2] == -math.inf
     x = np.random.default_rng(0).standard_normal(50) * 1e3

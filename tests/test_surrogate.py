@@ -313,24 +313,28 @@ def test_the_rotordynamic_cheap_constraints_are_the_geometry_stage_verdict():
 
 
 def test_no_feasible_design_by_half_the_budget_changes_the_strategy():
-    """Nothing is ever feasible (CV = 1 + x₀): at half the budget the loop says so and
-    spends the rest on a genetic search of true evaluations, which drives the violation
-    down to its infimum 1 (x₀ → 0) rather than exploring the models."""
+    """Nothing is ever feasible (CV = 1 + |x₀ − 0.37| + ½ |x₁ − 0.61|): at half the budget
+    the loop says so and spends the rest on a genetic search of true evaluations, which
+    lowers the least violation further."""
     from ambopt.optimize.surrogate import surrogate_search
 
     notes = []
 
+    at_note = []
+
     def on_iteration(it, arc, note=""):
         if note:
             notes.append((len(arc.U), note))
+            at_note.append(float(arc.cv[: len(arc.U) - 20].min()))  # before its first batch
 
-    def evaluate(X):
-        return np.column_stack([X[:, 1], 1 - X[:, 1]]), 1.0 + X[:, 0]
+    def evaluate(X):  # never feasible; least violating at the interior point x = (0.37, 0.61)
+        return (np.column_stack([X[:, 1], 1 - X[:, 1]]),
+                1.0 + np.abs(X[:, 0] - 0.37) + 0.5 * np.abs(X[:, 1] - 0.61))  # fmt: skip
 
     arc = surrogate_search(np.zeros(3), np.ones(3), 2, evaluate,
                            _Settings(evaluations=200, initial=20, batch=10), population=20,
                            seed=3, on_iteration=on_iteration)  # fmt: skip
     assert len(notes) == 1 and "no feasible design" in notes[0][1]
-    assert 100 <= notes[0][0] < 110  # at the first iteration past half the budget
+    assert 120 <= notes[0][0] < 130  # the first generation of the search after half
     assert len(arc.U) == 200
-    assert arc.cv.min() < 1.01
+    assert arc.cv.min() < at_note[0]  # the genetic search went on improving

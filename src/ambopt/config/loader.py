@@ -173,11 +173,13 @@ def _set_paths(data: dict[str, Any], overrides: Mapping[str, Any], src: str) -> 
             nxt = node[key]
         elif isinstance(node, dict):
             key = k
-            nxt = node.get(k)
-            if nxt is None:
+            if k not in node:  # a table the data does not have yet
                 nxt = node[k] = {}
                 fresh.add(id(nxt))
                 return nxt
+            nxt = node[k]
+            if not isinstance(nxt, dict | list):  # a value (or None): no place below it
+                raise TypeError(k)
         else:
             raise TypeError(k)
         if isinstance(nxt, dict | list) and id(nxt) not in fresh:

@@ -269,8 +269,10 @@ class Evaluator:
         ``cheap_specs`` item (value − limit, or limit − value for ``>=``, over its scale;
         0 or 1 for ``op = "true"``), and a last column, 0 when the design's config and
         actuators can be built and 1 when they cannot (then every column is 1).  The
-        geometry stage's verdict on these constraints, without its circuit solutions:
-        about a millisecond a design, mostly the config's validation.
+        geometry stage's verdict on these constraints, without its circuit solutions
+        (a design whose circuit the geometry stage cannot solve passes here and fails
+        there, in milliseconds): about half a millisecond a design, mostly the config's
+        validation.
 
         Parameters
         ----------
@@ -288,6 +290,8 @@ class Evaluator:
             x = [float(v) for v in x]
             try:
                 run = pipeline.Run(self.config(x, "operation"), None, self._wanted)
+                if self.problem.two_stage:  # the levitation config must be valid too
+                    self.config(x, "levitation")
                 acts = run.actuators()
                 results: dict[str, Any] = {"variables": self.values(x), "bearings": [
                     {"name": b.name,

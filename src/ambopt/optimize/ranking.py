@@ -19,7 +19,7 @@ difference an engineer acts on.  The objectives and violations of the shipped st
 differ between two OpenBLAS kernels by at most 3e-7 relative (an amplification factor from
 the eigenvalues of a stiff closed loop) and typically by 1e-11 to 1e-9
 (docs/optimization.md, "Reproducibility"); six digits resolve 1e-6 to 1e-5 relative: a
-gram of a 1 kg actuator, a milliwatt of a watt of loss, a nanometre of a micrometre of
+gram of a 1 kg actuator, a milliwatt of a watt of loss, a picometre of a micrometre of
 vibration.  The guarantee is statistical, and docs/optimization.md states its limit: a value
 whose round-off straddles a rounding boundary still rounds two ways, with a probability of
 about 2 δ / q for a relative round-off δ and a relative quantum q (10⁻⁵ to 10⁻⁶ at six

@@ -222,9 +222,9 @@ def select_infill(
     Pick j maximizes w_j (HV(front ∪ {μ_j − κσ_j}) − HV(front)) over the eligible
     candidates, w_j the predicted probability that j is feasible (1 without a violation
     model); μ_j then joins the front (the Kriging believer) and the next pick is made.
-    When no candidate improves the front, the one of largest Σσ (the predicted
-    uncertainty) is taken instead.  A pick makes the candidates within ``min_distance``
-    of it (max-norm in the unit cube ``U``) ineligible for the rest of the batch, so a
+    When no candidate improves the front, the one of largest w_j Σσ (the predicted
+    uncertainty) is taken instead.  A pick makes the candidates within ``min_distance`` of
+    it (max-norm in the unit cube ``U``) ineligible for the rest of the batch, so a
     batch spreads over the regions that promise improvement rather than spending itself
     on one (local penalization in its simplest form; González et al. 2016).
 
@@ -354,7 +354,8 @@ def surrogate_search(
     rng = np.random.default_rng(seed)
     X = latin_hypercube(n0, lower, upper, seed) if cheap is None else screened_start(
         n0, lower, upper, seed, cheap)  # fmt: skip
-    if not len(X):  # no design satisfies the cheap constraints: the true evaluations say why
+    if not len(X):  # no design satisfies the cheap constraints (the one case where designs
+        # that violate them are evaluated): the store then says why each fails
         X = latin_hypercube(n0, lower, upper, seed)
     Z, cv = evaluate(X)
     arc = Archive(X, (X - lower) / span, Z, cv)
@@ -371,7 +372,7 @@ def surrogate_search(
             note = (f"no feasible design in {len(arc.U)} true evaluations, half the budget: "
                     "the rest goes to a genetic search on true evaluations")  # fmt: skip
             return _true_search(arc, evaluate, lower, upper, budget, population, seed, cheap,
-                                it, note, on_iteration)  # fmt: skip
+                                it - 1, note, on_iteration)  # fmt: skip
         with one_blas_thread():
             pick, C, prev = _iteration(arc, models, cv_model, cheap, lower, span, prev,
                                        settings, population, seed + it, q, rng)  # fmt: skip
@@ -467,12 +468,14 @@ def _iteration(arc, models, cv_model, cheap, lower, span, prev, settings, popula
         eligible = fresh.copy()
     front = arc.Z[done][_nondominated(arc.Z[done])] if np.any(done) else arc.Z[:0]
     kappa = float(settings.kappa)
-    q_local = min(round(q * share), int(np.sum(eligible & local)))
+    q_local = min(int(q * share + 0.5), int(np.sum(eligible & local)))
     pick = select_infill(mean, std, eligible & local, front, q_local, kappa, weight=weight,
                          U=C, min_distance=SPREAD)  # fmt: skip
-    if pick:  # the local picks join the front at their means, and are not picked again
+    if pick:  # the local picks join the front at their means; they and their neighbours
+        # within SPREAD are not picked again
         front = np.vstack([front, mean[pick]])
-        eligible[pick] = False
+        for j in pick:
+            eligible &= np.max(np.abs(C - C[j]), axis=1) >= SPREAD
     pick += select_infill(mean, std, eligible & ~local, front, q - len(pick), kappa,
                           weight=weight, U=C, min_distance=SPREAD)  # fmt: skip
     return pick, C, inner_pop
@@ -633,7 +636,7 @@ def _fill(arc, chosen: NDArray, q: int, cheap, lower, span, rng) -> NDArray:
     U0 = np.clip(base[rng.integers(0, len(base), 20 * q)]
                  + rng.normal(0, 0.05, (20 * q, d)), 0.0, 1.0)  # fmt: skip
     if cheap is None:
-        C = U0
+        C = np.unique(U0, axis=0)
     else:
         C = _screened(cheap, lower, span, U0, 4 * q, rng)
     if not len(C):
@@ -655,8 +658,10 @@ def _true_search(arc, evaluate, lower, upper, budget, population, seed, cheap, i
                  on_iteration) -> Archive:  # fmt: skip
     """The rest of the budget to NSGA-II on true evaluations (module docstring), started
     from the least violating designs of the archive; a design that violates a cheap
-    constraint is scored without a true evaluation (violation = its number of stages,
-    above any evaluated one, plus its cheap violation), so none is spent on it."""
+    constraint is scored without a true evaluation (violation = the largest staged one
+    seen + 1, plus its cheap violation), so none is spent on it.  ``it`` is the last
+    iteration reported; each generation that evaluates designs is reported as the next,
+    the first of them with ``note``."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.evaluator import Evaluator as PymooEvaluator
     from pymoo.problems.static import StaticProblem
@@ -695,7 +700,7 @@ def _true_search(arc, evaluate, lower, upper, budget, population, seed, cheap, i
         PymooEvaluator().eval(StaticProblem(problem, F=F, G=G[:, None]), pop)
         algo.tell(infills=pop)
         idle = 0 if len(run) or first else idle + 1
-        if len(run) or first:
+        if len(run):
             it += 1
             if on_iteration and on_iteration(it, arc, note):
                 break

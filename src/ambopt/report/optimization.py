@@ -93,7 +93,7 @@ def convergence_line(conv: dict[str, Any]) -> str:
     grew = (f"its hypervolume grew {100 * ch:.3g} % over the last {w} generations"
             if ch is not None
             else f"its growth over {w} generations is not yet defined (it needs {w + 1} "
-            "with a feasible design)")  # fmt: skip
+            "generations and a feasible design)")  # fmt: skip
     if conv.get("stopped_on_convergence"):
         head = f"converged: stopped at generation {conv['first_generation']}"
     elif conv["converged"]:
