@@ -186,3 +186,24 @@ def test_inconsistent_configs_are_refused_by_name(name, overrides, field, says):
         ambopt.load_config(example_path(name), overrides)
     msg = str(exc.value)
     assert field in msg and says in msg, msg
+
+
+def test_set_paths_shares_untouched_branches_and_leaves_its_input_as_it_is():
+    """A design's config is its base with a few paths set: the new tree copies the dicts
+    and lists along those paths only, and the base (every optimization's design reads it)
+    is never changed; a path below a value is refused as before."""
+    import copy
+
+    from ambopt.config.loader import ConfigError, _set_paths
+
+    base = {"a": {"b": [1, {"c": 2}], "d": {"e": 3}}, "f": {"g": None}}
+    before = copy.deepcopy(base)
+    out = _set_paths(base, {"a.b.1.c": 5, "a.h.i": 6, "a.b.0": 7}, "t")
+    assert base == before
+    assert out == {"a": {"b": [7, {"c": 5}], "d": {"e": 3}, "h": {"i": 6}}, "f": {"g": None}}
+    assert out["a"]["d"] is base["a"]["d"] and out["f"] is base["f"]  # shared, untouched
+    assert out["a"] is not base["a"] and out["a"]["b"] is not base["a"]["b"]
+    for bad in ("a.d.e.x", "f.g.x", "a.b.9"):
+        with pytest.raises(ConfigError, match="no such place"):
+            _set_paths(base, {bad: 1}, "t")
+    assert base == before
