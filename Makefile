@@ -13,7 +13,8 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-# the reference's ch. 8 homopolar study at 3600 rpm, 60 x 150 (about 6 min on 2 cores, install included);
+# the reference's ch. 8 homopolar study at 3600 rpm, 60 a generation until its front has converged
+# (seed 1: 160 generations, about 6 min on 2 cores, install included);
 # an interrupted demo continues where it stopped (--resume)
 demo: $(STAMP)
 	$(BIN)/ambopt optimize examples/homb_opt_3600.toml --out out/demo --workers 2 \

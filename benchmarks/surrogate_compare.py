@@ -53,8 +53,10 @@ def _problem_file(problem: str, algorithm: str, seed: int, budget: int, folder: 
         text = text.replace('base = "homb_opt_base"', f'base = "{base}"')
         text = text.replace('name = "nsga2"', f'name = "{algorithm}"')
         text = text.replace("seed = 1", f"seed = {seed}")
-        # fixed budgets: a shipped [termination] table would end each run elsewhere
+        # fixed budgets, 60 × 150 as the reference: a shipped [termination] table or cap
+        # would end each run elsewhere
         text = re.sub(r"\n\[termination\]\n(?:[a-z_]+ = [^\n]*\n)*", "\n", text)
+        text = re.sub(r"(?m)^generations = \d+$", "generations = 150", text)
     else:
         text = (f'name = "{problem}"\nbase = "analytic:{problem}"\n[algorithm]\n'
                 f'name = "{algorithm}"\npopulation = 60\ngenerations = 150\n'
