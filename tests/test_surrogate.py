@@ -338,3 +338,30 @@ def test_no_feasible_design_by_half_the_budget_changes_the_strategy():
     assert 120 <= notes[0][0] < 130  # the first generation of the search after half
     assert len(arc.U) == 200
     assert arc.cv.min() < at_note[0]  # the genetic search went on improving
+
+
+def test_a_kernel_matrix_that_is_not_positive_definite_gets_a_larger_diagonal(monkeypatch):
+    """The ch. 8 loop once stopped on scikit-learn's "not returning a positive definite
+    matrix" (designs 2 % apart at a short length scale): a fit that meets it is tried
+    again with a larger diagonal (``JITTER``), and a fit that works is the same fit."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+
+    from ambopt.optimize import surrogate
+
+    U = latin_hypercube(20, np.zeros(2), np.ones(2), 0)
+    y = np.sin(3 * U[:, 0]) + U[:, 1]
+    plain = Kriging(2, 0).fit(U, y)
+    real_fit = GaussianProcessRegressor.fit
+    tried = []
+
+    def fit(self, X, Y):
+        tried.append(self.alpha)
+        if self.alpha < 1e-7:
+            raise np.linalg.LinAlgError("not returning a positive definite matrix")
+        return real_fit(self, X, Y)
+
+    monkeypatch.setattr(GaussianProcessRegressor, "fit", fit)
+    k = Kriging(2, 0).fit(U, y)
+    assert tried[:3] == [1e-10, 1e-8, 1e-6] and k.gp.alpha == 1e-6
+    assert np.allclose(k.predict(U), plain.predict(U), atol=1e-3 * np.ptp(y))
+    assert surrogate.JITTER[0] == 1e-10  # scikit-learn's default: a working fit unchanged

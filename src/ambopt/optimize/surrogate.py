@@ -90,6 +90,12 @@ def latin_hypercube(n: int, lower: NDArray, upper: NDArray, seed: int) -> NDArra
     return lower + u * (upper - lower)
 
 
+#: the diagonals tried in turn when a Gaussian-process fit meets a kernel matrix that is
+#: not positive definite (scikit-learn's default 1e-10 first, so that a fit that works is
+#: the same fit)
+JITTER = (1e-10, 1e-8, 1e-6, 1e-4)
+
+
 class Kriging:
     """A Gaussian-process model of one quantity on the unit cube (module docstring).
 
@@ -146,17 +152,26 @@ class Kriging:
         idx = np.arange(len(U)) if train is None else np.asarray(train)
         first = self.kernel is None
         kernel = self._kernel() if first else self.kernel
-        with warnings.catch_warnings():  # a hyperparameter at its bound is not an error
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            fit = GaussianProcessRegressor(kernel, normalize_y=True, random_state=self.seed,
-                                           n_restarts_optimizer=2 if first else 0,
-                                           ).fit(U[idx], y[idx])  # fmt: skip
-            self.kernel = fit.kernel_
-            if idx.size == len(U):
-                self.gp = fit
-            else:
-                self.gp = GaussianProcessRegressor(self.kernel, normalize_y=True,
-                                                   optimizer=None).fit(U, y)  # fmt: skip
+        for alpha in JITTER:  # a near-singular kernel matrix (designs close together at a
+            # short length scale) gets a larger diagonal, never an end of the run
+            try:
+                with warnings.catch_warnings():  # a hyperparameter at its bound is no error
+                    warnings.simplefilter("ignore", ConvergenceWarning)
+                    fit = GaussianProcessRegressor(kernel, alpha=alpha, normalize_y=True,
+                                                   random_state=self.seed,
+                                                   n_restarts_optimizer=2 if first else 0,
+                                                   ).fit(U[idx], y[idx])  # fmt: skip
+                    gp = fit
+                    if idx.size < len(U):  # the posterior on every design
+                        gp = GaussianProcessRegressor(fit.kernel_, alpha=alpha,
+                                                      normalize_y=True,
+                                                      optimizer=None).fit(U, y)  # fmt: skip
+            except (np.linalg.LinAlgError, ValueError):
+                if alpha == JITTER[-1]:
+                    raise
+                continue
+            self.kernel, self.gp = fit.kernel_, gp
+            return self
         return self
 
     def predict(self, U: NDArray, std: bool = False) -> Any:
