@@ -300,16 +300,9 @@ class Evaluator:
             except Exception:  # an impossible design: every column violated
                 continue
             for j, c in enumerate(specs):
-                vals = lookup(results, c.key)
-                scale = c.scale or max(abs(c.limit), 1.0)
-                if c.op == "true":
-                    out[i, j] = 0.0 if vals and all(v is True for v in vals) else 1.0
-                    continue
-                nums = [float(v) for v in vals if _finite(v)]
-                if not vals or len(nums) < len(vals):
-                    continue  # missing or non-finite: violated
-                worst = max(nums) if c.op == "<=" else min(nums)
-                out[i, j] = (worst - c.limit if c.op == "<=" else c.limit - worst) / scale
+                _value, signed = _measure(c, lookup(results, c.key))
+                if signed is not None:  # missing or non-finite: violated (1)
+                    out[i, j] = signed
             out[i, -1] = 0.0
         return out
 
@@ -326,25 +319,27 @@ class Evaluator:
         for c in self.problem.constraints:
             if pipeline.stage_of(c.key) != stage:
                 continue
-            vals = lookup(results, c.key)
-            scale = c.scale or max(abs(c.limit), 1.0)
-            if c.op == "true":
-                ok = bool(vals) and all(v is True for v in vals)
-                cons[c.name] = float(ok)
-                v = 0.0 if ok else 1.0
-            else:
-                nums = [float(v) for v in vals if _finite(v)]
-                if not vals or len(nums) < len(vals):
-                    cons[c.name] = math.nan
-                    v = 1e3  # missing or non-finite: a large violation of this stage
-                else:
-                    worst = max(nums) if c.op == "<=" else min(nums)
-                    cons[c.name] = worst
-                    d = worst - c.limit if c.op == "<=" else c.limit - worst
-                    v = max(d, 0.0) / scale
+            cons[c.name], signed = _measure(c, lookup(results, c.key))
+            # missing or non-finite: a large violation of this stage
+            v = 1e3 if signed is None else max(signed, 0.0)
             viol[c.name] = v
             total = v if total is None else total + v
         return total
+
+
+def _measure(c, vals: list[Any]) -> tuple[float, float | None]:
+    """A constraint's recorded value and its signed violation in units of its scale (≤ 0
+    where it holds; 0 or 1 for ``op = "true"``) from the values at its key; the value NaN
+    and the violation None when a value is missing or not finite."""
+    if c.op == "true":
+        ok = bool(vals) and all(v is True for v in vals)
+        return float(ok), 0.0 if ok else 1.0
+    nums = [float(v) for v in vals if _finite(v)]
+    if not vals or len(nums) < len(vals):
+        return math.nan, None
+    worst = max(nums) if c.op == "<=" else min(nums)
+    scale = c.scale or max(abs(c.limit), 1.0)
+    return worst, (worst - c.limit if c.op == "<=" else c.limit - worst) / scale
 
 
 class StageFailedError(RuntimeError):

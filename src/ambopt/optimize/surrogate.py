@@ -452,8 +452,7 @@ def _iteration(arc, models, cv_model, cheap, lower, span, prev, settings, popula
                    ("n_gen", int(settings.inner_generations)), seed=seed,
                    verbose=False)  # fmt: skip
     C = np.unique(res.pop.get("X"), axis=0)
-    dist = np.min(np.max(np.abs(C[:, None, :] - arc.U[None, :, :]), axis=2), axis=1)
-    fresh = dist > 1e-9
+    fresh = _nearest(C, arc.U) > 1e-9
     if cheap is not None:  # never a true evaluation of a design that violates one
         fresh &= np.all(np.asarray(cheap(lower + C * span)) <= 0, axis=1)
     if not objectives:
@@ -530,6 +529,11 @@ def _violation(cheap: Callable[[NDArray], NDArray], X: NDArray) -> NDArray:
     return np.sum(np.maximum(np.asarray(cheap(X), dtype=float), 0.0), axis=1)
 
 
+def _nearest(U: NDArray, ref: NDArray) -> NDArray:
+    """Max-norm distance of each row of U to the nearest row of ``ref`` (unit cube)."""
+    return np.min(np.max(np.abs(U[:, None, :] - ref[None, :, :]), axis=2), axis=1)
+
+
 def _maximin(U: NDArray, n: int, keep: NDArray | None = None) -> NDArray:
     """Indices of ``n`` rows of U chosen greedily, each the farthest (max-norm) from those
     already chosen and from the rows of ``keep``: a spread subset."""
@@ -537,7 +541,7 @@ def _maximin(U: NDArray, n: int, keep: NDArray | None = None) -> NDArray:
         return np.arange(len(U))
     ref = np.zeros((0, U.shape[1])) if keep is None else keep
     if len(ref):
-        dist = np.min(np.max(np.abs(U[:, None, :] - ref[None, :, :]), axis=2), axis=1)
+        dist = _nearest(U, ref)
         first = int(np.argmax(dist))
     else:
         dist = np.full(len(U), np.inf)
@@ -635,8 +639,7 @@ def _local_candidates(arc, done, cheap, lower, span, rng, n: int) -> NDArray:
         U = U[_violation(cheap, lower + U * span) <= 0]
     if not len(U):
         return U.reshape(0, d)
-    dist = np.min(np.max(np.abs(U[:, None, :] - arc.U[None, :, :]), axis=2), axis=1)
-    return np.unique(U[dist > 1e-9], axis=0)
+    return np.unique(U[_nearest(U, arc.U) > 1e-9], axis=0)
 
 
 def _fill(arc, chosen: NDArray, q: int, cheap, lower, span, rng) -> NDArray:
@@ -657,8 +660,7 @@ def _fill(arc, chosen: NDArray, q: int, cheap, lower, span, rng) -> NDArray:
     if not len(C):
         return C.reshape(0, d)
     old = np.vstack([arc.U, chosen])
-    dist = np.min(np.max(np.abs(C[:, None, :] - old[None, :, :]), axis=2), axis=1)
-    C = C[dist > 1e-9]
+    C = C[_nearest(C, old) > 1e-9]
     return C[_maximin(C, q, old)] if len(C) else C.reshape(0, d)
 
 
