@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ambopt-installed
 
-.PHONY: demo test test-all lint docs venv clean
+.PHONY: demo test test-all lint docs venv clean reproduce reproduce-studies
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -20,6 +20,23 @@ demo: $(STAMP)
 	$(BIN)/ambopt optimize examples/homb_opt_3600.toml --out out/demo --workers 2 \
 	    $$(test -f out/demo/evaluations.sqlite && echo --resume)
 	@echo "Demo report: $(CURDIR)/out/demo/report.html (pareto.csv, plots, evaluations.sqlite)"
+
+# docs/reproduction.md's design-point tables, recomputed from the shipped configs with every
+# stage run (about 40 s); `make reproduce-studies` also runs the five design studies until
+# converged (out/studies; about 1 h 15 min on 2 cores; an interrupted one resumes) and
+# regenerates their table
+STUDIES := homb_opt_3600 homb_opt_7200 homb_opt_9000 homb_opt_2stage_3600 hemb_opt_3600
+
+reproduce: $(STAMP)
+	$(BIN)/python scripts/reproduce.py --write
+
+reproduce-studies: $(STAMP)
+	for s in $(STUDIES); do \
+	    test -f out/studies/$$s/optimization.json || \
+	    $(BIN)/ambopt optimize examples/$$s.toml --out out/studies/$$s --workers 2 \
+	        $$(test -f out/studies/$$s/evaluations.sqlite && echo --resume) || exit 1; \
+	done
+	$(BIN)/python scripts/reproduce.py --write --studies out/studies
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts docs/conf.py docs/_ext docs/gallery_src

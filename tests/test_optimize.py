@@ -690,14 +690,15 @@ def test_an_unconverged_static_equilibrium_is_infeasible_with_that_reason():
     the design fails its unbalance-transient stage saying so (not with the closed gap that
     follows).  At its own 8 kN load the same design passes."""
     sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
-    from reproduce_ch9 import TABLE10
+    from reproduce import CH9_READINGS, TABLE10
 
     from ambopt.optimize.problem import ConstraintSpec
 
     prob, base = load_problem(ambopt.example_path("hemb_opt_3600"))
     keep = ConstraintSpec(name="excursion", key="unbalance_transient.max_excursion_ratio",
                           limit=1e9)  # fmt: skip
-    over = {**prob.overrides, "catchers": [], "conventions": "reference",
+    over = {**prob.overrides, "catchers": [],
+            "conventions": CH9_READINGS["reference, Hiperco iron"][0],
             "bearings.*.coil_drive": "unipolar"}  # fmt: skip
     ev = Evaluator(prob.model_copy(update={"overrides": over, "constraints": [keep],
                                            "objectives": prob.objectives[:1]}), base)  # fmt: skip

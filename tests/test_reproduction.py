@@ -72,7 +72,7 @@ def test_validate_prints_the_warning_and_still_exits_0(tmp_path):
 def _homb_point(point: str, conventions: str):
     """The actuator of a Table 7 point, built through the ch. 8 problem's variable paths."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-    from reproduce_ch8 import TABLE7
+    from reproduce import TABLE7
 
     from ambopt.actuators.build import build_actuator
     from ambopt.optimize.evaluate import Evaluator
@@ -157,19 +157,22 @@ def ch9_reference():
     from ambopt.optimize.problem import load_problem
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-    from reproduce_ch9 import TABLE10
+    from reproduce import CH9_READINGS, TABLE10
 
+    # the reference's readings with the corrected model's Hiperco iron (under eq. 29, the
+    # reference's own iron, design B fails zone A: test_reproduction_page.py)
     prob, base = load_problem(example_path("hemb_opt_3600"))
-    prob = prob.model_copy(update={"overrides": {**prob.overrides, "conventions": "reference"}})
+    conv = CH9_READINGS["reference, Hiperco iron"][0]
+    prob = prob.model_copy(update={"overrides": {**prob.overrides, "conventions": conv}})
     ev = Evaluator(prob, base)
     return {p: (ev([x[v.name] for v in prob.variables]), x) for p, x in TABLE10.items()}
 
 
 @pytest.mark.parametrize("point", "ABC")
 def test_published_ch9_designs_levitate_and_carry_their_loads(ch9_reference, point):
-    """§ 9.2: the Pareto points A, B, C of Table 10, with the reference's readings on the
-    ch. 9 base, pass every constraint of § 9.1.3: they lift off the catchers (eq. 166,
-    gravity only), carry their Table 11 load with the unbalance in zone A of ISO 14839-2
+    """§ 9.2: the Pareto points A, B, C of Table 10, with the reference's readings (and
+    the Hiperco iron) on the ch. 9 base, pass every constraint of § 9.1.3: they lift off
+    the catchers (eq. 166, gravity only), carry their Table 11 load with the unbalance in zone A of ISO 14839-2
     (D_max including the static eccentricity below 0.3 of the clearance) and stay under
     175 °F.  Coils driven unipolar: with I_b − i_c < 0 allowed, A and C stay on their
     catchers (docs/reproduction.md, hand calculation)."""

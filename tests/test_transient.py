@@ -448,10 +448,9 @@ def test_static_equilibrium_converges_where_the_plain_iteration_crawls():
     from dataclasses import replace
 
     sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
-    from reproduce_ch9 import evaluate
+    from reproduce import CH9_READINGS, TABLE10, evaluator
 
-    ev, _ = evaluate("B", "reference", drive="unipolar")
-    from reproduce_ch9 import TABLE10
+    ev = evaluator("hemb_opt_3600", {"conventions": CH9_READINGS["reference, Hiperco iron"][0]})
 
     cfg = ev.config([TABLE10["B"][v.name] for v in ev.problem.variables])
     plant = T.plant_for(ambopt.build_system(cfg), "fast")

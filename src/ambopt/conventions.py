@@ -36,6 +36,21 @@ the reference at once.  Each field names one correction:
     ``"lateral_modes"``: the largest 1/(2ζ) of the lateral modes below the analysis
     frequency limit.  ``"all_eigenvalues"``: over every eigenvalue of the closed loop
     (§ 8.1.3 item 9, i = 1 … 332).
+``heteropolar_bh``
+    Iron of the heteropolar actuators.  ``"material"``: the B–H curve of the bearing's
+    configured stator and rotor materials (the shipped ch. 9 base: a Hiperco 50 fit).
+    ``"eq29"``: the reference's heteropolar model, the piecewise curve of eq. 29 with
+    § 2.1.2's μ₁ = 0.0006285 H/m, μ₂ = 0.00005028 H/m, B₁ = 2.0 T, B₂ = 2.3 T, for
+    stator and rotor alike (:data:`EQ29`).
+``homopolar_ohmic``
+    Ohmic loss of a homopolar actuator.  ``"coil_groups"``: Σ R i² over its two axes
+    (each axis's two coils in series), with the current that ``losses.ohmic_current``
+    selects (RMS or maximum).  ``"eq135"``: eq. 135 read literally, n_p I_max² R_coil,
+    every one of the n_p pole coils at the largest coil current of the operating point.
+``windage_air``
+    Gas of the windage loss where ``[losses]`` does not set it.  ``"config"``: the
+    defaults of ``LossesConfig`` (air at 25 °C, 1.184 kg/m³, 1.562e-5 m²/s).
+    ``"table6"``: Table 6's air, ρ = 1.2 kg/m³, ν = 1.501e-5 m²/s.
 """
 
 from __future__ import annotations
@@ -43,7 +58,14 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 from typing import Literal
 
-__all__ = ["CORRECTED", "PRESETS", "REFERENCE", "Conventions"]
+__all__ = ["CORRECTED", "EQ29", "PRESETS", "REFERENCE", "TABLE6_AIR", "Conventions"]
+
+#: eq. 29's piecewise B–H curve as § 2.1.2 prints it: μ₁ = 0.0006285 H/m ("= 500 μ₀"),
+#: μ₂ = 0.00005028 H/m (40 μ₀; the text's "= 4 μ₀" is a misprint of 40 μ₀ = 5.027e-5),
+#: B₁ = 2.0 T, B₂ = 2.3 T, flat above B₂.
+EQ29 = {"mu1_H_per_m": 0.0006285, "mu2_H_per_m": 0.00005028, "b1_T": 2.0, "b2_T": 2.3}
+#: Table 6's air (ch. 8): ρ_air = 1.2 kg/m³, ν_air = 1.501e-5 m²/s.
+TABLE6_AIR = {"gas_density_kg_per_m3": 1.2, "gas_kinematic_viscosity_m2_per_s": 1.501e-5}
 
 
 @dataclass(frozen=True)
@@ -59,6 +81,9 @@ class Conventions:
     coil_inductance: Literal["circuit", "eq40"] = "circuit"
     max_flux_density: Literal["trajectory", "max_current_instant"] = "trajectory"
     amplification_factor: Literal["lateral_modes", "all_eigenvalues"] = "lateral_modes"
+    heteropolar_bh: Literal["material", "eq29"] = "material"
+    homopolar_ohmic: Literal["coil_groups", "eq135"] = "coil_groups"
+    windage_air: Literal["config", "table6"] = "config"
 
     def with_overrides(self, **changes: object) -> Conventions:
         """A copy with some settings changed (``None`` values are ignored)."""
@@ -85,5 +110,8 @@ REFERENCE = Conventions(
     coil_inductance="eq40",
     max_flux_density="max_current_instant",
     amplification_factor="all_eigenvalues",
+    heteropolar_bh="eq29",
+    homopolar_ohmic="eq135",
+    windage_air="table6",
 )
 PRESETS = {"corrected": CORRECTED, "reference": REFERENCE}

@@ -10,6 +10,7 @@ from ..config.schema import (
     MagneticMaterial,
     SystemConfig,
 )
+from ..conventions import EQ29
 from .bh import BHCurve, FroehlichBH, LinearBH, PiecewiseLinearBH, hiperco50
 from .circuit import IronSegment
 from .geometry import HeteropolarGeometry, HomopolarGeometry
@@ -60,8 +61,12 @@ def _heteropolar(b: HeteropolarBearing, cfg: SystemConfig) -> HeteropolarAMB:
         # both coils of its pole pair (2 N I) or, as eqs. 22-28 read, N I
         coil_turns = float(b.turns)
         mmf_turns = coil_turns * (2.0 if conv.heteropolar_loop_mmf == "two_coils" else 1.0)
-    stator = curve_of(cfg.magnetic_materials[b.stator_material])
-    rotor = curve_of(cfg.magnetic_materials[b.rotor_material])
+    if conv.heteropolar_bh == "eq29":  # the reference's heteropolar iron (§ 2.1.2)
+        stator = rotor = PiecewiseLinearBH(EQ29["mu1_H_per_m"], EQ29["mu2_H_per_m"],
+                                           EQ29["b1_T"], EQ29["b2_T"])  # fmt: skip
+    else:
+        stator = curve_of(cfg.magnetic_materials[b.stator_material])
+        rotor = curve_of(cfg.magnetic_materials[b.rotor_material])
     geom = None
     if b.geometry is not None:
         g = b.geometry

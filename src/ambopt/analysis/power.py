@@ -8,13 +8,15 @@ control current).  The source is reported.  For each magnetic bearing:
 
 * ohmic: heteropolar loops carry i_b ± i_c (clipped at zero for a unipolar drive; loop
   resistance R_loop); homopolar axes
-  carry i_c through two coils in series (R_axis); RMS (default) or maximum current;
+  carry i_c through two coils in series (R_axis); RMS (default) or maximum current; or,
+  with the ``homopolar_ohmic = "eq135"`` reading, eq. 135 literally: n_p I_max² R_coil;
 * rotor (laminated sleeve of depth d_r under the stack, volume π (r_r² − (r_r − d_r)²) L):
   heteropolar: B_max the largest total gap flux density, f = (n_p/2) f_rot (a rotor
   point sees n_p/2 full reversals per revolution), rotational (eq. 104) and alternating
   (eq. 105) hysteresis and eddy current (eq. 106); homopolar: B_max the largest control
   flux density |B − B_bias|, f = f_rot, no rotational hysteresis;
-* windage (eq. 107) over the actuator length;
+* windage (eq. 107) over the actuator length (Table 6's air with the
+  ``windage_air = "table6"`` reading, where ``[losses]`` sets no gas);
 * stator core: the Bertotti model of the stator iron at f_rot with the amplitude of the
   pole flux density's fluctuation, (max − min)/2 (the DC bias of the minor loop is
   neglected), over the stator lamination volume.
@@ -35,6 +37,7 @@ import numpy as np
 from .. import losses as L
 from ..config.schema import CoreLossConfig, LossesConfig, ThermalConfig
 from ..config.units import STANDARD_GRAVITY
+from ..conventions import TABLE6_AIR
 from ..rotor.assembly import lateral_dofs
 from ..thermal import Boundary, SectorGeometry, gap_h, mesh_sector, solve_sector
 from ..thermal.fem import ThermalSolution
@@ -201,10 +204,20 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
     loops = act.coil_group_currents(op.control_current_A)
     coils_per_group = 2  # a loop's two pole coils; an axis's two coils in series
     coil_loss: list[float] = []
-    if R is not None:
+    conv = cfg.readings
+    if R is not None and act.kind == "homopolar" and conv.homopolar_ohmic == "eq135":
+        # eq. 135 literally: n_p I_max² R_coil, every pole coil at the largest coil current
+        n_p = int(getattr(act, "n_poles", 4))
+        one = float(np.max(np.abs(loops))) ** 2 * R / coils_per_group if loops.size else 0.0
+        comp["ohmic"] = n_p * one
+        coil_loss = [one] * n_p
+        det["ohmic_model"] = "eq135"
+    elif R is not None:
         group = L.ohmic_loss(loops, np.full(loops.shape[0], R), settings.ohmic_current)
         comp["ohmic"] = float(group.sum())
         coil_loss = [float(g) / coils_per_group for g in group for _ in range(coils_per_group)]
+    if R is not None:
+        det["group_max_current_A"] = np.max(np.abs(loops), axis=1).tolist()
         det["group_rms_current_A"] = np.sqrt(np.mean(loops**2, axis=1)).tolist()
         det["group_resistance_ohm"] = R
     else:
@@ -243,9 +256,12 @@ def bearing_loss(system, bm, op: OperatingPoint, settings: LossesConfig) -> Bear
                 b_rotor, f_eff, rot_mat.lamination_thickness, rot_mat.resistivity
             )
         )
+        gas = {k: getattr(settings, k) for k in TABLE6_AIR}
+        if conv.windage_air == "table6":  # Table 6's air where [losses] does not set it
+            gas.update({k: v for k, v in TABLE6_AIR.items() if k not in settings.model_fields_set})
         comp["windage"] = L.windage_loss(
-            settings.gas_density_kg_per_m3,
-            settings.gas_kinematic_viscosity_m2_per_s,
+            gas["gas_density_kg_per_m3"],
+            gas["gas_kinematic_viscosity_m2_per_s"],
             dims["actuator_length"],
             rr,
             omega,

@@ -35,6 +35,9 @@ class ConventionsConfig(BaseModel):
     coil_inductance: Literal["circuit", "eq40"] | None = None
     max_flux_density: Literal["trajectory", "max_current_instant"] | None = None
     amplification_factor: Literal["lateral_modes", "all_eigenvalues"] | None = None
+    heteropolar_bh: Literal["material", "eq29"] | None = None
+    homopolar_ohmic: Literal["coil_groups", "eq135"] | None = None
+    windage_air: Literal["config", "table6"] | None = None
 
     @model_validator(mode="before")
     @classmethod

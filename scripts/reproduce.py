@@ -1,0 +1,501 @@
+"""Regenerate the tables of docs/reproduction.md from the shipped configs (``make reproduce``).
+
+Every published design point of chs. 8 and 9 (Tables 7/8 and 10/11) is evaluated through
+its shipped problem (``homb_opt_3600``, ``hemb_opt_3600``) with every constraint of the
+problem kept but made non-binding, so that every stage runs and every constrained value
+is computed; a stage that cannot run (a circuit that does not converge, a rotor that
+never leaves its catchers) ends the evaluation with its reason, as in a study.  The
+sensitivity stage is added to the ch. 9 problem (no constraint reads it there).
+
+Each table of the page sits between ``<!-- reproduce:NAME -->`` and
+``<!-- /reproduce:NAME -->``; this script rewrites them (``--write``), checks them
+(``--check``: exit 1 naming each block that differs) or prints them (default).  The raw
+numbers go to ``out/reproduce/points.json``.
+
+``--studies DIR`` also regenerates the converged-study table from the run folders
+``DIR/<study>`` of ``make reproduce-studies`` (each study run until converged); without
+it that block is left as it is.
+
+Run: ``.venv/bin/python scripts/reproduce.py [--write | --check] [--studies out]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from ambopt.config import example_path
+from ambopt.optimize.evaluate import Evaluator
+from ambopt.optimize.problem import load_problem
+
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "reproduction.md"
+NAN = math.nan
+
+# ---------------------------------------------------------------- the published values
+# Table 7 (m, m², turns, gains) and Table 8 (kg, W, mm, –)
+TABLE7 = {
+    "A": dict(pole_length=0.01, air_gap=0.00033, magnet_thickness=0.005, magnet_length=0.023,
+              gap_area=0.00039, magnet_area=0.0014, turns=56, coil_radius=0.081, gp=60.3,
+              gd=0.25),
+    "B": dict(pole_length=0.028, air_gap=0.00030, magnet_thickness=0.018, magnet_length=0.036,
+              gap_area=0.0025, magnet_area=0.0041, turns=43, coil_radius=0.083, gp=27.6,
+              gd=0.19),
+}  # fmt: skip
+TABLE8 = {"A": dict(mass=3.81, loss=24.7, vibration_mm=0.0155, af=2.43),
+          "B": dict(mass=13.3, loss=18.1, vibration_mm=0.0066, af=3.62)}  # fmt: skip
+# Table 10 (A, turns per pole coil, m², m, m, m, m, –, s, N)
+TABLE10 = {
+    "A": dict(bias_current=4.0, turns=179, gap_area=0.0021, rotor_radius=0.0745,
+              pole_width=0.0241, coil_radius=0.1124, stator_radius=0.1369, gp=16.8,
+              gd=0.024, static_load=8251.1),
+    "B": dict(bias_current=6.4, turns=168, gap_area=0.0016, rotor_radius=0.0863,
+              pole_width=0.0263, coil_radius=0.1078, stator_radius=0.1353, gp=16.9,
+              gd=0.023, static_load=7995.7),
+    "C": dict(bias_current=3.8, turns=173, gap_area=0.0017, rotor_radius=0.0746,
+              pole_width=0.0239, coil_radius=0.1126, stator_radius=0.1435, gp=15.4,
+              gd=0.029, static_load=3180.9),
+}  # fmt: skip
+# Table 11: kg, N, W, °F, mm, W, W, W, W
+TABLE11 = {
+    "A": dict(mass=22.1, load=8251.1, loss=365.8, hot_F=127.2, dmax_mm=0.058, ohmic=242.0,
+              hysteresis=84.3, eddy=33.2, windage=5.2),
+    "B": dict(mass=15.3, load=7995.7, loss=512.1, hot_F=114.9, dmax_mm=0.051, ohmic=285.5,
+              hysteresis=151.8, eddy=68.3, windage=6.1),
+    "C": dict(mass=21.2, load=3180.9, loss=178.4, hot_F=101.2, dmax_mm=0.035, ohmic=109.0,
+              hysteresis=49.2, eddy=15.6, windage=4.2),
+}  # fmt: skip
+FIG95 = {"ohmic": 66.2, "hysteresis": 23.1}  # § 9.2.1: shares of point A's total, %
+FIG97 = {"+z": 11.2, "-z": 3.5, "+-y": 4.0}  # point A's steady coil currents, A
+
+# the readings compared; "reference" is every reading of the reference (eq. 29 iron)
+CH8_READINGS = {"reference": "reference", "corrected": "corrected"}
+CH9_READINGS = {
+    "reference": ("reference", ""),
+    "reference, d_B = 1": ({"preset": "reference", "flux_derate": 1.0}, ""),
+    "reference, Hiperco iron": ({"preset": "reference", "heteropolar_bh": "material"}, ""),
+    "reference, Hiperco iron, bias_plus_control": (
+        {"preset": "reference", "heteropolar_bh": "material"}, "bias_plus_control"),
+    "corrected": ("corrected", ""),
+}  # fmt: skip
+
+
+# ---------------------------------------------------------------- evaluation
+def nonbinding(prob, drop_stages: tuple[str, ...] = (), extra: tuple[str, ...] = ()):
+    """The problem with every constraint kept but never binding (a ``<=`` limit of 1e30,
+    a ``>=`` one of −1e30, a ``true`` one asked as ``<= 1e30`` of its number), the
+    constraints of ``drop_stages`` (key prefixes) removed, and a non-binding constraint
+    on each key of ``extra``, so that its stage runs."""
+    keep = []
+    for c in prob.constraints:
+        if c.key.split(".")[0] in drop_stages:
+            continue
+        if c.op == ">=":
+            keep.append(c.model_copy(update={"limit": -1e30}))
+        else:
+            keep.append(c.model_copy(update={"op": "<=", "limit": 1e30}))
+    for k in extra:
+        more = {"name": k.replace(".", "_"), "key": k, "op": "<=", "limit": 1e30, "scale": None}
+        keep.append(keep[0].model_copy(update=more))
+    return prob.model_copy(update={"constraints": keep})
+
+
+def evaluator(problem: str, overrides: dict, drop_stages=(), extra=()) -> Evaluator:
+    """The evaluator of a shipped problem with ``overrides`` added and every constraint
+    non-binding (``nonbinding``)."""
+    prob, base = load_problem(example_path(problem))
+    prob = nonbinding(prob, drop_stages, extra)
+    prob = prob.model_copy(update={"overrides": {**prob.overrides, **overrides}})
+    return Evaluator(prob, base)
+
+
+def evaluate(problem: str, x: dict, overrides: dict, drop_stages=(), extra=()):
+    """(evaluation, results) of one design of a shipped problem, every stage run."""
+    ev = evaluator(problem, overrides, drop_stages, extra)
+    e = ev([x[v.name] for v in ev.problem.variables])
+    return e, e.extra["results"]
+
+
+def _get(d: dict, *path, default=NAN):
+    for p in path:
+        if not isinstance(d, dict) or p not in d or d[p] is None:
+            return default
+        d = d[p]
+    return d
+
+
+def _per_actuator(section: dict, comp: str) -> float:
+    """One bearing's share of a machine loss component (the two bearings are equal)."""
+    v = section.get(comp)
+    return NAN if v is None else float(v) / 2
+
+
+def _sections(r: dict) -> tuple[dict, dict, dict]:
+    """The levitation, unbalance-transient and loss sections of a design's results.  The
+    peaks of a levitation that did not settle (a rotor chattering on its catchers, or a
+    run stopped by its circuit) and of an unbalance transient that did not run are those
+    of a chaotic or aborted trajectory: they move with round-off (a BLAS thread more), so
+    they are left out, and the evaluation column says why."""
+    lev, op = r.get("levitation", {}), r.get("unbalance_transient", {})
+    if not lev.get("settled"):
+        lev = {k: v for k, v in lev.items() if k == "lift_margin_m"}
+    if op.get("status") != "ok":
+        op = {}
+    return lev, op, r.get("power_loss_W", {})
+
+
+def ch8_point(point: str, reading: str, operation_only: bool = False) -> dict[str, Any]:
+    """The numbers of one ch. 8 row."""
+    drop = ("levitation",) if operation_only else ()
+    e, r = evaluate("homb_opt_3600", TABLE7[point], {"conventions": CH8_READINGS[reading]},
+                    drop)  # fmt: skip
+    lev, op, pl = _sections(r)
+    return {
+        "point": point, "reading": reading, "operation_only": operation_only,
+        "status": e.status, "reason": e.reason,
+        "mass_kg": e.objectives[0], "vibration_m": e.objectives[1],
+        "loss_machine_W": _get(pl, "total"),
+        "ohmic_machine_W": _get(pl, "ohmic"),
+        "af": _get(r, "stability", "max_amplification_factor"),
+        "lift_margin_m": _get(lev, "lift_margin_m"),
+        "lev_current_A": _get(lev, "max_current_A"), "op_current_A": _get(op, "max_current_A"),
+        "lev_voltage_V": _get(lev, "max_voltage_V"), "op_voltage_V": _get(op, "max_voltage_V"),
+        "lev_flux_T": _get(lev, "max_flux_density_T"),
+        "op_flux_T": _get(op, "max_flux_density_T"),
+        "components_W": {k: _per_actuator(pl, k) for k in _COMPONENTS},
+    }  # fmt: skip
+
+
+_COMPONENTS = ("ohmic", "rotor_rotational_hysteresis", "rotor_alternating_hysteresis",
+               "rotor_eddy", "windage", "stator_core")  # fmt: skip
+
+
+def ch9_point(point: str, reading: str) -> dict[str, Any]:
+    """The numbers of one ch. 9 row."""
+    conv, drive = CH9_READINGS[reading]
+    over: dict[str, Any] = {"conventions": conv}
+    if drive:
+        over["bearings.*.coil_drive"] = drive
+    e, r = evaluate("hemb_opt_3600", TABLE10[point], over, extra=("sensitivity.peak",))
+    lev, op, pl = _sections(r)
+    coils = _get(op, "steady_coil_currents_A", "AMB-A", default={})
+    return {
+        "point": point, "reading": reading, "status": e.status, "reason": e.reason,
+        "mass_kg": e.objectives[0], "load_N": e.objectives[1],
+        "loss_machine_W": _get(pl, "total"),
+        "components_W": {k: _per_actuator(pl, k) for k in _COMPONENTS},
+        "hot_spot_C": _get(r, "thermal", "hot_spot_C"),
+        "dmax_m": _get(op, "max_displacement_m"),
+        "excursion_ratio": _get(op, "max_excursion_ratio"),
+        "lift_margin_m": _get(lev, "lift_margin_m"),
+        "lev_coil_current_A": _get(lev, "max_coil_current_A"),
+        "op_coil_current_A": _get(op, "max_coil_current_A"),
+        "coils_A": {k: coils.get(k, NAN) for k in ("+y", "+z", "-y", "-z")},
+        "op_flux_T": _get(op, "max_flux_density_T"),
+        "sensitivity_peak": _get(r, "sensitivity", "peak"),
+    }  # fmt: skip
+
+
+def compute() -> dict[str, list[dict]]:
+    """Every design-point row of the page, computed in one BLAS thread (as the test suite
+    and a study's workers compute)."""
+    from ambopt.threads import one_blas_thread
+
+    with one_blas_thread():
+        ch8 = [ch8_point(p, c) for p in "AB" for c in CH8_READINGS]
+        ch8 += [ch8_point("A", c, operation_only=True) for c in CH8_READINGS]
+        ch9 = [ch9_point(p, c) for p in "ABC" for c in CH9_READINGS]
+    return {"ch8": ch8, "ch9": ch9}
+
+
+# ---------------------------------------------------------------- tables
+def _f(v: float, fmt: str) -> str:
+    return "–" if v is None or not math.isfinite(v) else format(v, fmt)
+
+
+def _pct(v: float, ref: float) -> str:
+    return "–" if not math.isfinite(v) else f"{100 * (v / ref - 1):+.0f} %"
+
+
+def _status(row: dict) -> str:
+    return "ok" if row["status"] == "ok" else f"{row['status']}: {row['reason']}"
+
+
+def ch8_points_table(rows: list[dict]) -> str:
+    out = ["| point | source | mass of one actuator kg | loss of one actuator W | vibration mm "
+           "| AF | lift margin mm | max I lev / op A | max V lev / op V | max B lev / op T "
+           "| evaluation |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for p in "AB":
+        t = TABLE8[p]
+        out.append(f"| {p} | Table 8 | {t['mass']} | {t['loss']} | {t['vibration_mm']} | "
+                   f"{t['af']} | – | – | – | – | – |")  # fmt: skip
+        for r in rows:
+            if r["point"] != p:
+                continue
+            src = r["reading"] + (", operation only" if r["operation_only"] else "")
+            out.append(
+                f"| {p} | {src} | {_f(r['mass_kg'], '.3f')} | "
+                f"{_f(r['loss_machine_W'] / 2, '.2f')} | {_f(r['vibration_m'] * 1e3, '.4f')} | "
+                f"{_f(r['af'], '.2f')} | {_f(r['lift_margin_m'] * 1e3, '.3f')} | "
+                f"{_f(r['lev_current_A'], '.2f')} / {_f(r['op_current_A'], '.2f')} | "
+                f"{_f(r['lev_voltage_V'], '.0f')} / {_f(r['op_voltage_V'], '.0f')} | "
+                f"{_f(r['lev_flux_T'], '.3f')} / {_f(r['op_flux_T'], '.3f')} | {_status(r)} |"
+            )
+    return "\n".join(out)
+
+
+def ch8_losses_table(rows: list[dict]) -> str:
+    out = ["| point | source | ohmic | rotor hysteresis | rotor eddy | windage | stator core "
+           "| total of one actuator | Table 8 |",
+           "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for r in rows:
+        if r["status"] != "ok":
+            continue
+        c = r["components_W"]
+        hyst = c["rotor_rotational_hysteresis"] + c["rotor_alternating_hysteresis"]
+        src = r["reading"] + (", operation only" if r["operation_only"] else "")
+        out.append(f"| {r['point']} | {src} | {_f(c['ohmic'], '.2f')} | {_f(hyst, '.2f')} | "
+                   f"{_f(c['rotor_eddy'], '.2f')} | {_f(c['windage'], '.3f')} | "
+                   f"{_f(c['stator_core'], '.2f')} | {_f(r['loss_machine_W'] / 2, '.2f')} | "
+                   f"{TABLE8[r['point']]['loss']} |")  # fmt: skip
+    return "\n".join(out)
+
+
+def _f_of_c(c: float) -> float:
+    return c * 9 / 5 + 32
+
+
+def ch9_points_table(rows: list[dict]) -> str:
+    out = ["| point | source | mass kg | D_max mm | D_max / C_min | lift margin mm "
+           "| largest coil current lev / op A | steady coils +z / −z / ±y A | B_max op T "
+           "| hot spot °F | sensitivity peak | evaluation |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for p in "ABC":
+        t = TABLE11[p]
+        pub_coils = "11.2 / 3.5 / 4.0 (Fig. 97)" if p == "A" else "–"
+        pub_b = "“about 13 A”" if p == "B" else "–"
+        pub_s = "3.7 (Fig. 99)" if p == "A" else "–"
+        pub_flux = "“about 1.8 T”" if p == "B" else "–"
+        out.append(f"| {p} | Table 11 | {t['mass']} | {t['dmax_mm']} | "
+                   f"{t['dmax_mm'] / 0.25:.2f} | – | {pub_b} | {pub_coils} | {pub_flux} | "
+                   f"{t['hot_F']} | {pub_s} | – |")  # fmt: skip
+        for r in rows:
+            if r["point"] != p:
+                continue
+            c = r["coils_A"]
+            out.append(
+                f"| {p} | {r['reading']} | {_f(r['mass_kg'], '.2f')} | "
+                f"{_f(r['dmax_m'] * 1e3, '.4f')} | {_f(r['excursion_ratio'], '.2f')} | "
+                f"{_f(r['lift_margin_m'] * 1e3, '.3f')} | "
+                f"{_f(r['lev_coil_current_A'], '.2f')} / {_f(r['op_coil_current_A'], '.2f')} | "
+                f"{_f(c['+z'], '.2f')} / {_f(c['-z'], '.2f')} / {_f(c['+y'], '.2f')} | "
+                f"{_f(r['op_flux_T'], '.3f')} | {_f(_f_of_c(r['hot_spot_C']), '.1f')} | "
+                f"{_f(r['sensitivity_peak'], '.2f')} | {_status(r)} |"
+            )
+    return "\n".join(out)
+
+
+def ch9_losses_table(rows: list[dict]) -> str:
+    out = ["| point | source | ohmic | rotor hysteresis | rotor eddy | windage of one bearing "
+           "| windage of two | stator core | total of one actuator | ohmic share "
+           "| hysteresis share |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for p in "ABC":
+        t = TABLE11[p]
+        shares = (f"{FIG95['ohmic']} % (Fig. 95)", f"{FIG95['hysteresis']} % (Fig. 95)") if (
+            p == "A") else (f"{100 * t['ohmic'] / t['loss']:.1f} %",
+                            f"{100 * t['hysteresis'] / t['loss']:.1f} %")  # fmt: skip
+        out.append(f"| {p} | Table 11 | {t['ohmic']} | {t['hysteresis']} | {t['eddy']} | "
+                   f"{t['windage']} | {t['windage']} | – | {t['loss']} | {shares[0]} | "
+                   f"{shares[1]} |")  # fmt: skip
+        for r in rows:
+            if r["point"] != p or r["status"] != "ok":
+                continue
+            c = r["components_W"]
+            hyst = c["rotor_rotational_hysteresis"] + c["rotor_alternating_hysteresis"]
+            tot = r["loss_machine_W"] / 2
+            out.append(
+                f"| {p} | {r['reading']} | "
+                f"{_f(c['ohmic'], '.1f')} ({_pct(c['ohmic'], t['ohmic'])}) | "
+                f"{_f(hyst, '.1f')} ({_pct(hyst, t['hysteresis'])}) | "
+                f"{_f(c['rotor_eddy'], '.1f')} ({_pct(c['rotor_eddy'], t['eddy'])}) | "
+                f"{_f(c['windage'], '.2f')} ({_pct(c['windage'], t['windage'])}) | "
+                f"{_f(2 * c['windage'], '.2f')} ({_pct(2 * c['windage'], t['windage'])}) | "
+                f"{_f(c['stator_core'], '.2f')} | {_f(tot, '.1f')} ({_pct(tot, t['loss'])}) | "
+                f"{_f(100 * c['ohmic'] / tot, '.1f')} % | {_f(100 * hyst / tot, '.1f')} % |"
+            )
+    return "\n".join(out)
+
+
+def studies_table(folder: Path) -> str | None:
+    """The converged-study table from the run folders ``folder/<study>`` (None when none
+    is there): where each stopped, its archive's hypervolume, the store's feasible and
+    failed designs, the front's ranges and how many front designs dominate the published
+    points (Table 8's B in the mass–vibration–loss space; Table 11's A, B, C with the
+    machine loss, its per-actuator loss doubled)."""
+    import sqlite3
+
+    rows = ["| study | stopped | archive hypervolume | feasible | failed | front "
+            "| mass kg | vibration mm or static load kN | loss W | front designs dominating |",
+            "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    found = False
+    for study in STUDIES:
+        d = folder / study
+        if not (d / "optimization.json").exists():
+            continue
+        found = True
+        js = json.loads((d / "optimization.json").read_text())
+        conv = js.get("convergence") or {}
+        with sqlite3.connect(d / "evaluations.sqlite") as con:
+            feas = con.execute("SELECT count(*) FROM evaluations WHERE cv <= 0").fetchone()[0]
+            failed = con.execute("SELECT count(*) FROM evaluations WHERE status = 'failed'"
+                                 ).fetchone()[0]  # fmt: skip
+        F = [f["objectives"] for f in js["front"]]
+        gens = len(js.get("history", []))
+        stopped = f"NOT converged after {gens} generations"
+        if conv.get("converged"):
+            stopped = f"converged at generation {conv['first_generation']}"
+
+        def rng(key: str, scale: float, fmt: str, F=F) -> str:
+            v = [f[key] * scale for f in F]
+            return f"{min(v):{fmt}}–{max(v):{fmt}}"
+
+        if study.startswith("homb"):
+            second = rng("vibration", 1e3, ".4f")
+        if study in ("homb_opt_3600", "homb_opt_2stage_3600"):  # Table 8 is at 3600 rpm
+            b = TABLE8["B"]
+            dom = sum(f["mass"] <= b["mass"] and f["vibration"] * 1e3 <= b["vibration_mm"]
+                      and f["power_loss"] / 2 <= b["loss"] for f in F)  # fmt: skip
+            doms = f"Table 8's B: {dom}"
+        elif study.startswith("homb"):
+            doms = "– (Table 8 is at 3600 rpm)"
+        else:
+            second = rng("static_load", 1e-3, ".2f")
+            pts = [(f["mass"], f["static_load"], f["power_loss"]) for f in F]
+            doms = ", ".join(f"{p}: {dominating(pts, p)}" for p in "ABC")
+        rows.append(f"| `{study}` | {stopped} | {_f(conv.get('hypervolume', NAN), '.4f')} | "
+                    f"{feas} | {failed} | {len(F)} | {rng('mass', 1.0, '.2f')} | {second} | "
+                    f"{rng('power_loss', 1.0, '.1f')} | {doms} |")  # fmt: skip
+    return "\n".join(rows) if found else None
+
+
+STUDIES = ("homb_opt_3600", "homb_opt_7200", "homb_opt_9000", "homb_opt_2stage_3600",
+           "hemb_opt_3600")  # fmt: skip
+
+
+def blocks(data: dict[str, list[dict]]) -> dict[str, str]:
+    """Every generated block of the page: name → markdown."""
+    return {
+        "ch8-points": ch8_points_table(data["ch8"]),
+        "ch8-losses": ch8_losses_table(data["ch8"]),
+        "ch9-points": ch9_points_table(data["ch9"]),
+        "ch9-losses": ch9_losses_table(data["ch9"]),
+    }
+
+
+_BLOCK = re.compile(
+    r"<!-- reproduce:(?P<name>[\w-]+) -->\n(?P<body>.*?)<!-- /reproduce:(?P=name) -->", re.S
+)
+
+
+def page_blocks(text: str) -> dict[str, str]:
+    """The generated blocks of a page's text: name → markdown."""
+    return {m["name"]: m["body"].rstrip("\n") for m in _BLOCK.finditer(text)}
+
+
+def replace_blocks(text: str, new: dict[str, str]) -> str:
+    """The page's text with each named block replaced (blocks not in ``new`` kept)."""
+
+    def sub(m: re.Match) -> str:
+        name = m["name"]
+        body = new.get(name, m["body"].rstrip("\n"))
+        return f"<!-- reproduce:{name} -->\n{body}\n<!-- /reproduce:{name} -->"
+
+    return _BLOCK.sub(sub, text)
+
+
+# ---------------------------------------------------------------- a ch. 9 front
+def dominating(points: list[tuple[float, float, float]], point: str) -> int:
+    """How many (mass kg, load N, machine loss W) points dominate a Table 11 point (its
+    per-actuator loss doubled for the whole machine)."""
+    t = TABLE11[point]
+    m, load, loss = t["mass"], t["load"], 2 * t["loss"]
+    return sum(a <= m and b >= load and c <= loss and (a < m or b > load or c < loss)
+               for a, b, c in points)  # fmt: skip
+
+
+def front_report(run_dir: str) -> None:
+    """Print the front and archive of a ch. 9 run against Table 11."""
+    import csv
+    import sqlite3
+
+    d = Path(run_dir)
+    with open(d / "pareto.csv", newline="") as f:
+        front = [(float(r["mass"]), float(r["static_load"]), float(r["power_loss"]))
+                 for r in csv.DictReader(f)]  # fmt: skip
+    with sqlite3.connect(d / "evaluations.sqlite") as con:
+        feas = [tuple(json.loads(o)) for (o,) in
+                con.execute("SELECT objectives FROM evaluations WHERE cv <= 0")]  # fmt: skip
+    archive = [p for p in feas if not any(
+        q[0] <= p[0] and q[1] >= p[1] and q[2] <= p[2] and q != p for q in feas)]  # fmt: skip
+    for label, pts in (("front", front), ("archive", archive)):
+        loads = [p[1] for p in pts]
+        masses = [p[0] for p in pts]
+        print(f"{label}: {len(pts)} designs, {min(masses):.2f}-{max(masses):.2f} kg, "
+              f"{min(loads):.0f}-{max(loads):.0f} N; dominating A {dominating(pts, 'A')}, "
+              f"B {dominating(pts, 'B')}, C {dominating(pts, 'C')}")  # fmt: skip
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--write", action="store_true", help="rewrite the page's blocks")
+    mode.add_argument("--check", action="store_true", help="exit 1 if a block differs")
+    ap.add_argument("--studies", help="folder of the converged study runs")
+    ap.add_argument("--front", help="print a ch. 9 run's front against Table 11")
+    ap.add_argument("--json", default="out/reproduce/points.json")
+    a = ap.parse_args(argv)
+    if a.front:
+        front_report(a.front)
+        return 0
+    t0 = time.perf_counter()
+    data = compute()
+    new = blocks(data)
+    if a.studies:
+        st = studies_table(Path(a.studies))
+        if st is not None:
+            new["studies"] = st
+    out = Path(a.json)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(data, indent=1, default=str) + "\n")
+    text = PAGE.read_text(encoding="utf-8")
+    old = page_blocks(text)
+    missing = sorted(set(new) - set(old))
+    if missing:
+        print(f"docs/reproduction.md has no block for {', '.join(missing)}", file=sys.stderr)
+        return 1
+    if a.check:
+        bad = [n for n in new if new[n] != old[n]]
+        for n in bad:
+            print(f"block {n} differs from the command's output", file=sys.stderr)
+        print(f"{len(new) - len(bad)} of {len(new)} blocks agree "
+              f"({time.perf_counter() - t0:.0f} s)")  # fmt: skip
+        return 1 if bad else 0
+    if a.write:
+        PAGE.write_text(replace_blocks(text, new), encoding="utf-8")
+        print(f"wrote {len(new)} blocks of {PAGE} ({time.perf_counter() - t0:.0f} s); "
+              f"numbers in {out}")  # fmt: skip
+        return 0
+    for n, body in new.items():
+        print(f"## {n}\n{body}\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
