@@ -172,10 +172,10 @@ def ch9_reference():
 def test_published_ch9_designs_levitate_and_carry_their_loads(ch9_reference, point):
     """§ 9.2: the Pareto points A, B, C of Table 10, with the reference's readings (and
     the Hiperco iron) on the ch. 9 base, pass every constraint of § 9.1.3: they lift off
-    the catchers (eq. 166, gravity only), carry their Table 11 load with the unbalance in zone A of ISO 14839-2
-    (D_max including the static eccentricity below 0.3 of the clearance) and stay under
-    175 °F.  Coils driven unipolar: with I_b − i_c < 0 allowed, A and C stay on their
-    catchers (docs/reproduction.md, hand calculation)."""
+    the catchers (eq. 166, gravity only), carry their Table 11 load with the unbalance in
+    zone A of ISO 14839-2 (D_max including the static eccentricity below 0.3 of the
+    clearance) and stay under 175 °F.  Coils driven unipolar: with I_b − i_c < 0
+    allowed, A and C stay on their catchers (docs/reproduction.md, hand calculation)."""
     e, x = ch9_reference[point]
     assert e.status == "ok", e.reason
     r = e.extra["results"]
