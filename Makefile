@@ -22,21 +22,15 @@ demo: $(STAMP)
 	@echo "Demo report: $(CURDIR)/out/demo/report.html (pareto.csv, plots, evaluations.sqlite)"
 
 # docs/reproduction.md's design-point tables, recomputed from the shipped configs with every
-# stage run (about 40 s); `make reproduce-studies` also runs the five design studies until
-# converged (out/studies; about 1 h 15 min on 2 cores; an interrupted one resumes) and
-# regenerates their table
-STUDIES := homb_opt_3600 homb_opt_7200 homb_opt_9000 homb_opt_2stage_3600 hemb_opt_3600
-
+# stage run (about 20 s); `make reproduce-studies` also runs the seven design studies until
+# converged and NSGA-II against NCGA on the ch. 9 study (3 seeds each, 40 x 120) into
+# out/studies (about 3 h on 2 cores; a finished run is kept, an interrupted one resumes)
+# and regenerates their tables
 reproduce: $(STAMP)
 	$(BIN)/python scripts/reproduce.py --write
 
 reproduce-studies: $(STAMP)
-	for s in $(STUDIES); do \
-	    test -f out/studies/$$s/optimization.json || \
-	    $(BIN)/ambopt optimize examples/$$s.toml --out out/studies/$$s --workers 2 \
-	        $$(test -f out/studies/$$s/evaluations.sqlite && echo --resume) || exit 1; \
-	done
-	$(BIN)/python scripts/reproduce.py --write --studies out/studies
+	$(BIN)/python scripts/reproduce.py --run-studies --studies out/studies --write
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts docs/conf.py docs/_ext docs/gallery_src

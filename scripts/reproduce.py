@@ -201,16 +201,142 @@ def ch9_point(point: str, reading: str) -> dict[str, Any]:
     }  # fmt: skip
 
 
-def compute() -> dict[str, list[dict]]:
+def compute(curves: dict | None = None) -> dict[str, list[dict]]:
     """Every design-point row of the page, computed in one BLAS thread (as the test suite
-    and a study's workers compute)."""
+    and a study's workers compute); ``curves``, if given, receives the levitation
+    histories (for ``plot_histories``)."""
     from ambopt.threads import one_blas_thread
 
     with one_blas_thread():
         ch8 = [ch8_point(p, c) for p in "AB" for c in CH8_READINGS]
         ch8 += [ch8_point("A", c, operation_only=True) for c in CH8_READINGS]
         ch9 = [ch9_point(p, c) for p in "ABC" for c in CH9_READINGS]
-    return {"ch8": ch8, "ch9": ch9}
+        hist, hist_curves = ch9_histories()
+    if curves is not None:
+        curves.update(hist_curves)
+    return {"ch8": ch8, "ch9": ch9, "ch9_histories": hist}
+
+
+# ---------------------------------------------------------------- levitation histories
+# § 9.2.1 on Figs. 83, 87, 91: the upper core's flux and amplifier current during the
+# levitations of A, B and C, the instants (ms) at which the text says each saturates
+TEXT_INSTANTS = {
+    "A": {"current": "about 2.7", "flux": "about 2.7 and 5.4"},
+    "B": {"current": "1.2–2.6 and about 5.5", "flux": "5.3–5.7"},
+    "C": {"current": "2.3–3", "flux": "about 5.7"},
+}
+HISTORY_READINGS = ("reference, d_B = 1", "reference")
+B_SAT = 2.0  # T, § 9.1.2's flux limit (Table 6's B_sat)
+
+
+def _intervals(t_ms, mask) -> str:
+    """The time ranges (ms) where ``mask`` holds, as text ("–" for none)."""
+    out, i, n = [], 0, len(mask)
+    while i < n:
+        if mask[i]:
+            j = i
+            while j + 1 < n and mask[j + 1]:
+                j += 1
+            out.append(f"{t_ms[i]:.2f}" if j == i else f"{t_ms[i]:.2f}–{t_ms[j]:.2f}")
+            i = j + 1
+        else:
+            i += 1
+    return "none" if not out else (", ".join(out[:4]) + (" …" if len(out) > 4 else ""))
+
+
+def ch9_histories() -> tuple[list[dict], dict]:
+    """The levitation of A, B and C under the readings of ``HISTORY_READINGS``: the
+    upper (+z) core's coil current I_b + i_z (clipped at 0 for the unipolar drive) and
+    gap flux density against time, and when they reach the 15 A limit and B_SAT."""
+    import numpy as np
+
+    import ambopt
+    from ambopt.analysis import transient as T
+
+    rows, curves = [], {}
+    for reading in HISTORY_READINGS:
+        for p in "ABC":
+            ev = evaluator("hemb_opt_3600", {"conventions": CH9_READINGS[reading][0]})
+            cfg = ev.config([TABLE10[p][v.name] for v in ev.problem.variables])
+            st = T.levitation(ambopt.build_system(cfg))
+            res = st.result
+            k = res.labels.index("AMB-A.z")
+            lim = cfg.bearings[0].control.amplifier_current_limit_A
+            coil = np.clip(TABLE10[p]["bias_current"] + res.current[k], 0.0, None)
+            flux = res.flux_density[0][1]  # the +z loop's gap
+            t = res.time_s * 1e3
+            curves[(p, reading)] = (t, coil, flux)
+            rows.append({
+                "point": p, "reading": reading, "settled": bool(st.summary.get("settled")),
+                "settling_time_s": st.summary.get("settling_time_s", NAN),
+                "current_saturated_ms": _intervals(t, coil >= lim - 1e-6),
+                "flux_saturated_ms": _intervals(t, flux >= B_SAT),
+                "peak_flux_T": float(flux.max()), "peak_flux_ms": float(t[flux.argmax()]),
+                "inductance_H": float(ev_inductance(cfg)),
+            })  # fmt: skip
+    return rows, curves
+
+
+def ev_inductance(cfg) -> float:
+    """The coil inductance of a design's first bearing, H (the reading's model)."""
+    from ambopt.actuators.build import build_actuator
+
+    return build_actuator(cfg.bearings[0], cfg).coil_inductance
+
+
+def histories_table(rows: list[dict]) -> str:
+    out = ["| point | source | coil inductance mH | amplifier current at 15 A, ms | gap flux "
+           "≥ 2 T, ms | peak gap flux T (at ms) | settled |",
+           "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for p in "ABC":
+        tx = TEXT_INSTANTS[p]
+        out.append(f"| {p} | § 9.2.1 (Fig. {83 + 4 * 'ABC'.index(p)}) | – | {tx['current']} | "
+                   f"{tx['flux']} | – | yes |")  # fmt: skip
+        for r in rows:
+            if r["point"] == p:
+                out.append(
+                    f"| {p} | {r['reading']} | {r['inductance_H'] * 1e3:.1f} | "
+                    f"{r['current_saturated_ms']} | {r['flux_saturated_ms']} | "
+                    f"{r['peak_flux_T']:.3f} ({r['peak_flux_ms']:.2f}) | "
+                    f"{'yes' if r['settled'] else 'no'} |"
+                )
+    return "\n".join(out)
+
+
+def plot_histories(curves: dict, path: Path) -> None:
+    """Coil current and gap flux of the upper core against time for A, B, C, with the
+    text's saturation instants marked (docs/images/ch9_levitation.png)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
+    marks = {"A": ([2.7], [2.7, 5.4]), "B": ([(1.2, 2.6), 5.5], [(5.3, 5.7)]),
+             "C": ([(2.3, 3.0)], [5.7])}  # fmt: skip
+    for col, p in enumerate("ABC"):
+        for reading, style in zip(HISTORY_READINGS, ("-", "--"), strict=True):
+            t, coil, flux = curves[(p, reading)]
+            axes[0, col].plot(t, coil, style, label=reading)
+            axes[1, col].plot(t, flux, style, label=reading)
+        for row, (ax, ms) in enumerate(zip(axes[:, col], marks[p], strict=True)):
+            for m in ms:
+                if isinstance(m, tuple):
+                    ax.axvspan(*m, color="tab:red", alpha=0.15)
+                else:
+                    ax.axvline(m, color="tab:red", alpha=0.5)
+            ax.axhline((15.0, B_SAT)[row], color="grey", lw=0.8)
+        axes[0, col].set_title(f"design {p}: upper core during levitation")
+        axes[1, col].set_xlabel("time (ms)")
+        axes[1, col].set_xlim(0, 8)
+    axes[0, 0].set_ylabel("coil current (A)")
+    axes[1, 0].set_ylabel("gap flux density (T)")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle("red: the saturation instants § 9.2.1 gives (Figs. 83, 87, 91)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 # ---------------------------------------------------------------- tables
@@ -385,8 +511,161 @@ def studies_table(folder: Path) -> str | None:
     return "\n".join(rows) if found else None
 
 
+def ch9_study_table(folder: Path, plot: Path | None = None) -> str | None:
+    """§ 9.2.1's final generation and Fig. 94 from the ch. 9 run ``folder/hemb_opt_3600``:
+    the feasible and front designs of the population at the reference's generation 120
+    and at the run's last, and Spearman's ρ of the front's hot spot against each
+    objective (and, with ``plot``, Fig. 94's scatter of it)."""
+    import csv
+
+    from scipy.stats import spearmanr
+
+    d = folder / "hemb_opt_3600"
+    if not (d / "optimization.json").exists():
+        return None
+    hist = json.loads((d / "optimization.json").read_text())["history"]
+    by_gen = {h["generation"]: h for h in hist}
+    with open(d / "pareto.csv", newline="") as f:
+        front = list(csv.DictReader(f))
+    hot = [float(r["hot_spot"]) for r in front]
+    objs = {"mass": ("mass", "kg"), "static_load": ("static load", "N"),
+            "power_loss": ("power loss", "W")}  # fmt: skip
+    rho = {k: float(spearmanr(hot, [float(r[k]) for r in front]).statistic) for k in objs}
+    rows = ["| what | reference | ambopt |", "|---|---|---|"]
+    for g, label in ((120, "generation 120"), (hist[-1]["generation"], "the last generation")):
+        h = by_gen.get(g)
+        if h is not None:
+            rows.append(f"| population of {label} ({g}): feasible, on its front | "
+                        f"{'40, 30 (§ 9.2.1)' if g == 120 else '–'} | "
+                        f"{h['feasible']}, {h['front']} |")  # fmt: skip
+    rows.append("| Fig. 94: Spearman ρ of the front's hot spot against mass, static load, "
+                "loss | “the static load and the power loss, rather than the actuator mass, "
+                f"dominate the hot spot” | {rho['mass']:+.2f}, {rho['static_load']:+.2f}, "
+                f"{rho['power_loss']:+.2f} |")  # fmt: skip
+    if plot is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=True)
+        for ax, (k, (name, unit)) in zip(axes, objs.items(), strict=True):
+            ax.scatter([float(r[k]) for r in front], [c * 9 / 5 + 32 for c in hot], s=14)
+            ax.set_xlabel(f"{name} ({unit})")
+            ax.set_title(f"ρ = {rho[k]:+.2f}")
+        axes[0].set_ylabel("hot spot (°F)")
+        fig.suptitle("hemb_opt_3600, converged front: hot spot against the objectives (Fig. 94)")
+        fig.tight_layout()
+        fig.savefig(plot, dpi=110)
+        plt.close(fig)
+    return "\n".join(rows)
+
+
 STUDIES = ("homb_opt_3600", "homb_opt_7200", "homb_opt_9000", "homb_opt_2stage_3600",
-           "hemb_opt_3600")  # fmt: skip
+           "homb_opt_2stage_7200", "homb_opt_2stage_9000", "hemb_opt_3600")  # fmt: skip
+# § 9.2.2, Fig. 100: NSGA-II against NCGA on the ch. 9 study, at the reference's 40 × 120
+ALGORITHM_RUNS = tuple((a, seed) for a in ("nsga2", "ncga") for seed in (1, 2, 3))
+ALGORITHM_GENERATIONS = 120
+
+
+def run_studies(folder: Path, workers: int = 2) -> None:
+    """Run the runs of ``ALGORITHM_RUNS`` (``hemb_opt_3600`` for exactly 120
+    generations, its ``[termination]`` table removed) into
+    ``folder/ch9_algorithms/<algorithm>-<seed>`` and every study of ``STUDIES`` until
+    converged into ``folder/<study>``, each with ``ambopt optimize``; a finished run is
+    kept and an interrupted one resumed."""
+    import subprocess
+
+    def run(problem: Path, out: Path, *extra: str) -> None:
+        if (out / "optimization.json").exists():
+            return
+        cmd = [sys.executable, "-m", "ambopt", "optimize", str(problem), "--out", str(out),
+               "--workers", str(workers), *extra]  # fmt: skip
+        if (out / "evaluations.sqlite").exists():
+            cmd.append("--resume")
+        print(" ".join(cmd), flush=True)
+        subprocess.run(cmd, check=True)
+
+    text = Path(example_path("hemb_opt_3600")).read_text(encoding="utf-8")
+    text = re.sub(r"\n\[termination\]\n(?:[a-z_]+ = [^\n]*\n)*", "\n", text)
+    text = text.replace('base = "hemb_opt_base"', f'base = "{example_path("hemb_opt_base")}"')
+    prob = folder / "ch9_algorithms" / "hemb_opt_3600_120.toml"
+    prob.parent.mkdir(parents=True, exist_ok=True)
+    prob.write_text(text, encoding="utf-8")
+    for algorithm, seed in ALGORITHM_RUNS:
+        run(prob, folder / "ch9_algorithms" / f"{algorithm}-{seed}", "--algorithm", algorithm,
+            "--seed", str(seed), "--generations", str(ALGORITHM_GENERATIONS))  # fmt: skip
+    for study in STUDIES:
+        run(Path(example_path(study)), folder / study)
+
+
+def algorithms_table(folder: Path, plot: Path | None = None) -> str | None:
+    """Fig. 100 from ``folder/ch9_algorithms``: per algorithm, over its seeds, the
+    archive's hypervolume at generations 40, 80 and 120 (mean ± sd), its size and static
+    load range at 120 (every feasible non-dominated design found), and the final
+    population's front; with ``plot``, the hypervolume against generation."""
+    import numpy as np
+
+    base = folder / "ch9_algorithms"
+    runs: dict[str, list[dict]] = {}
+    for algorithm, seed in ALGORITHM_RUNS:
+        js = base / f"{algorithm}-{seed}" / "optimization.json"
+        if js.exists():
+            runs.setdefault(algorithm, []).append(json.loads(js.read_text()) | {"seed": seed})
+    if not runs:
+        return None
+    rows = ["| algorithm | seeds | archive hypervolume at 40 / 80 / 120 (mean ± sd) "
+            "| archive designs at 120 | static load range of the archive kN "
+            "| front of the last population |",
+            "|---|---|---|---|---|---|"]  # fmt: skip
+    for algorithm, rs in runs.items():
+        hv = {g: [next(h["archive_hypervolume"] for h in r["history"] if h["generation"] == g)
+                  for r in rs] for g in (40, 80, 120)}  # fmt: skip
+        size = [r["history"][-1]["archive_front"] for r in rs]
+        loads = []
+        for r in rs:
+            d = base / f"{algorithm}-{r['seed']}"
+            loads += [f["objectives"]["static_load"] for f in archive_designs(d)]
+        cells = " / ".join(f"{np.mean(v):.4f} ± {np.std(v, ddof=1) if len(v) > 1 else 0:.4f}"
+                           for v in hv.values())  # fmt: skip
+        rows.append(f"| {algorithm} | {', '.join(str(r['seed']) for r in rs)} | {cells} | "
+                    f"{', '.join(str(x) for x in size)} | "
+                    f"{min(loads) / 1e3:.2f}–{max(loads) / 1e3:.2f} | "
+                    f"{', '.join(str(r['history'][-1]['front']) for r in rs)} |")  # fmt: skip
+    if plot is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for (algorithm, rs), color in zip(runs.items(), ("tab:blue", "tab:orange"),
+                                          strict=False):  # fmt: skip
+            for k, r in enumerate(rs):
+                g = [h["generation"] for h in r["history"]]
+                v = [h["archive_hypervolume"] for h in r["history"]]
+                ax.plot(g, v, color=color, lw=1, label=algorithm if k == 0 else None)
+        ax.set_xlabel("generation")
+        ax.set_ylabel("archive hypervolume")
+        ax.set_title("hemb_opt_3600, 40 × 120: NSGA-II and NCGA (Fig. 100)")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(plot, dpi=110)
+        plt.close(fig)
+    return "\n".join(rows)
+
+
+def archive_designs(run_dir: Path) -> list[dict]:
+    """Every feasible non-dominated design of a ch. 9 run's store (mass and loss
+    minimized, static load maximized), as {"objectives": {...}}."""
+    import sqlite3
+
+    with sqlite3.connect(run_dir / "evaluations.sqlite") as con:
+        feas = [tuple(json.loads(o)) for (o,) in
+                con.execute("SELECT objectives FROM evaluations WHERE cv <= 0")]  # fmt: skip
+    keep = [p for p in feas if not any(
+        q[0] <= p[0] and q[1] >= p[1] and q[2] <= p[2] and q != p for q in feas)]  # fmt: skip
+    return [{"objectives": {"mass": m, "static_load": s, "power_loss": w}} for m, s, w in keep]
 
 
 def blocks(data: dict[str, list[dict]]) -> dict[str, str]:
@@ -396,6 +675,7 @@ def blocks(data: dict[str, list[dict]]) -> dict[str, str]:
         "ch8-losses": ch8_losses_table(data["ch8"]),
         "ch9-points": ch9_points_table(data["ch9"]),
         "ch9-losses": ch9_losses_table(data["ch9"]),
+        "ch9-histories": histories_table(data["ch9_histories"]),
     }
 
 
@@ -458,19 +738,35 @@ def main(argv: list[str] | None = None) -> int:
     mode.add_argument("--write", action="store_true", help="rewrite the page's blocks")
     mode.add_argument("--check", action="store_true", help="exit 1 if a block differs")
     ap.add_argument("--studies", help="folder of the converged study runs")
+    ap.add_argument("--run-studies", action="store_true",
+                    help="first run the studies into --studies (hours)")  # fmt: skip
+    ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--front", help="print a ch. 9 run's front against Table 11")
     ap.add_argument("--json", default="out/reproduce/points.json")
     a = ap.parse_args(argv)
     if a.front:
         front_report(a.front)
         return 0
+    if a.run_studies:
+        if not a.studies:
+            ap.error("--run-studies needs --studies FOLDER")
+        run_studies(Path(a.studies), a.workers)
     t0 = time.perf_counter()
-    data = compute()
+    curves: dict = {}
+    data = compute(curves)
     new = blocks(data)
     if a.studies:
         st = studies_table(Path(a.studies))
         if st is not None:
             new["studies"] = st
+        plot = PAGE.parent / "images" / "ch9_hot_spot.png" if a.write else None
+        st = ch9_study_table(Path(a.studies), plot)
+        if st is not None:
+            new["ch9-study"] = st
+        plot = PAGE.parent / "images" / "ch9_algorithms.png" if a.write else None
+        st = algorithms_table(Path(a.studies), plot)
+        if st is not None:
+            new["ch9-algorithms"] = st
     out = Path(a.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(data, indent=1, default=str) + "\n")
@@ -489,6 +785,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1 if bad else 0
     if a.write:
         PAGE.write_text(replace_blocks(text, new), encoding="utf-8")
+        plot_histories(curves, PAGE.parent / "images" / "ch9_levitation.png")
         print(f"wrote {len(new)} blocks of {PAGE} ({time.perf_counter() - t0:.0f} s); "
               f"numbers in {out}")  # fmt: skip
         return 0

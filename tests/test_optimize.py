@@ -437,7 +437,8 @@ def homb_problem():
 
 def test_shipped_problems_load():
     for name in ("homb_opt_3600", "homb_opt_7200", "homb_opt_9000", "homb_opt_2stage_3600",
-                 "hemb_opt_3600", "homb_opt_surrogate_3600"):  # fmt: skip
+                 "homb_opt_2stage_7200", "homb_opt_2stage_9000", "hemb_opt_3600",
+                 "homb_opt_surrogate_3600"):  # fmt: skip
         prob, base = load_problem(ambopt.example_path(name))
         assert base.exists() and prob.n_var in (10, 12)
 

@@ -30,6 +30,8 @@ PRINTED_UNBALANCE = [
     ("homb_opt_surrogate_3600", "overrides", 1.45, "§ 8.3.1, the surrogate-assisted search"),
     ("homb_opt_7200", "overrides", 0.36, "§ 8.3.1: 0.36 kg·mm at 7200 rpm"),
     ("homb_opt_9000", "overrides", 0.3, "§ 8.3.1: 0.3 kg·mm at 9000 rpm"),
+    ("homb_opt_2stage_7200", "overrides", 0.36, "§ 8.3.2, Fig. 78: as § 8.3.1 at 7200 rpm"),
+    ("homb_opt_2stage_9000", "overrides", 0.3, "§ 8.3.2, Fig. 79: as § 8.3.1 at 9000 rpm"),
 ]
 
 
