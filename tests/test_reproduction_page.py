@@ -183,3 +183,20 @@ def test_table6_air_in_the_windage_unless_the_config_sets_it():
     bm, op = _op(s6, i_c)
     w_set = bearing_loss(s6, bm, op, set_gas).components["windage"]
     assert w_set / w0 == pytest.approx((1.501e-5 / 1.562e-5) ** 0.2, rel=1e-12)
+
+
+def test_eq29_without_the_flux_derate_reproduces_table11(points):
+    """The reading the published ch. 9 numbers support (docs/reproduction.md, "Design B
+    under eq. 29"): eq. 29's iron with d_B = 1.  Table 11's D_max 0.058 / 0.051 /
+    0.035 mm within 10 % (measured −3 / −4 / +7 %; the rotor weight, known to 0.15–0.7 kN
+    only, moves D_max by about ±12 %), its hot spots 127.2 / 114.9 / 101.2 °F within 10 %
+    (−3 / +5 / −1 %; the thermal boundary of § 6.2 with ambopt's losses), Fig. 97's top
+    coil 11.2 A within 5 % (+2 %) and § 9.2.1's "about 13 A" for B within 5 % (−1 %)."""
+    rows = {r["point"]: r for r in points["ch9"] if r["reading"] == "reference, d_B = 1"}
+    for p in "ABC":
+        r, t = rows[p], R.TABLE11[p]
+        assert r["status"] == "ok" and r["lift_margin_m"] > 0, r["reason"]
+        assert r["dmax_m"] * 1e3 == pytest.approx(t["dmax_mm"], rel=0.10)
+        assert r["hot_spot_C"] * 9 / 5 + 32 == pytest.approx(t["hot_F"], rel=0.10)
+    assert rows["A"]["coils_A"]["+z"] == pytest.approx(R.FIG97["+z"], rel=0.05)
+    assert rows["B"]["coils_A"]["+z"] == pytest.approx(13.0, rel=0.05)
