@@ -24,7 +24,7 @@ demo: $(STAMP)
 # docs/reproduction.md's design-point tables, recomputed from the shipped configs with every
 # stage run (about 20 s); `make reproduce-studies` also runs the seven design studies until
 # converged and NSGA-II against NCGA on the ch. 9 study (3 seeds each, 40 x 120) into
-# out/studies (about 3 h on 2 cores; a finished run is kept, an interrupted one resumes)
+# out/studies (about 2.5 h on 2 cores; a finished run is kept, an interrupted one resumes)
 # and regenerates their tables
 reproduce: $(STAMP)
 	$(BIN)/python scripts/reproduce.py --write
