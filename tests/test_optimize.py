@@ -443,6 +443,30 @@ def test_shipped_problems_load():
         assert base.exists() and prob.n_var in (10, 12)
 
 
+def test_every_shipped_problem_loads_from_where_ambopt_example_writes_it(tmp_path):
+    """The README's workflow: ``ambopt example NAME --out my_study.toml`` in any folder,
+    then ``ambopt optimize my_study.toml``.  The problem's ``base = "homb_opt_base"``
+    names a shipped example that is not next to the copy; it must resolve to the
+    shipped one (it ended in an AttributeError, issue 34).  Every shipped problem loads
+    from such a copy, and one runs a generation end to end through the CLI."""
+    from ambopt.config.examples import problem_names
+
+    names = problem_names()
+    assert "homb_opt_3600" in names and "hemb_opt_3600" in names
+    for name in names:
+        out = tmp_path / f"{name}_copy.toml"
+        run = subprocess.run([sys.executable, "-m", "ambopt", "example", name, "--out",
+                              str(out)], capture_output=True, text=True, cwd=tmp_path)  # fmt: skip
+        assert run.returncode == 0, run.stderr
+        _prob, base = load_problem(out)
+        assert base.exists() and base.parent != tmp_path, name
+    run = subprocess.run([sys.executable, "-m", "ambopt", "optimize", "homb_opt_3600_copy.toml",
+                          "--population", "4", "--generations", "1", "--out", "run"],
+                         capture_output=True, text=True, cwd=tmp_path, timeout=600)  # fmt: skip
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert (tmp_path / "run" / "optimization.json").exists()
+
+
 def test_failing_design_is_infeasible_with_its_reason(homb_problem, tmp_path):
     """An air gap the circuit cannot carry and an evaluator that raises: both are
     recorded as infeasible designs with their reason, and a run with them completes."""

@@ -310,7 +310,7 @@ def load_problem(path: str | Path) -> tuple[ProblemConfig, Path]:
         base = base.with_suffix(".toml")
     if not base.exists():
         try:
-            base = example_path(prob.base)
+            base = Path(example_path(prob.base))
         except (KeyError, ValueError, FileNotFoundError):
             msg = f"base: no config {prob.base!r} (a file or an example)"
             raise ConfigError(src, [msg]) from None
