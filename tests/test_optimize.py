@@ -916,3 +916,41 @@ def test_each_stage_records_its_seconds(homb_problem):
     st = e.extra["stage_seconds"]
     assert e.status == "ok" and list(st) == list(ev.stages)
     assert all(v > 0 for v in st.values()) and sum(st.values()) <= e.seconds
+
+
+@pytest.mark.parametrize(
+    ("name", "edit", "says"),
+    [
+        ("homb_opt_3600", _set("variables", 6, lower=30.5),
+         "variables.6\n  Value error, an integer variable needs whole-number bounds "
+         "(got lower = 30.5"),
+        ("homb_opt_3600", lambda d: d["objectives"][1].update(name=d["objectives"][0]["name"]),
+         "objectives: each name once (repeated: mass)"),
+        ("homb_opt_3600", lambda d: d["constraints"][1].update(name="coil_length"),
+         "constraints: each name once (repeated: coil_length)"),
+        ("homb_opt_3600", lambda d: d["variables"][1].update(paths=d["variables"][0]["paths"]),
+         "variables.1 (air_gap).paths: 'bearings.*.geometry.pole_length_m' is also written by "
+         "variables.0 (pole_length)"),
+        ("homb_opt_3600", lambda d: d["derived"][0].update(paths=d["variables"][0]["paths"]),
+         "derived.0.paths: 'bearings.*.geometry.pole_length_m' is also written by variables.0"),
+    ],
+)  # fmt: skip
+def test_problem_files_are_checked_as_a_whole(name, edit, says):
+    """Issue 34: an integer variable whose bounds are not whole numbers (a stored 30.83
+    turns), two objectives or two constraints with one name, two variables or a derived
+    quantity and a variable writing one config path: each refused at load, naming it.
+    A two-stage problem's levitation and operation gains on one path are not a clash."""
+    import copy
+    import tomllib
+
+    from pydantic import ValidationError
+
+    from ambopt.optimize.problem import ProblemConfig
+
+    data = copy.deepcopy(tomllib.loads(Path(ambopt.example_path(name)).read_text()))
+    edit(data)
+    with pytest.raises(ValidationError) as err:
+        ProblemConfig.model_validate(data)
+    assert says in str(err.value), str(err.value)
+    two = tomllib.loads(Path(ambopt.example_path("homb_opt_2stage_3600")).read_text())
+    ProblemConfig.model_validate(two)  # gains per stage on one path each: accepted

@@ -105,6 +105,14 @@ class Variable(_Strict):
             raise ValueError("scale: must not be 0 (every design would write 0)")
         if not self.lower < self.upper:
             raise ValueError(f"need lower < upper (got {self.lower} and {self.upper})")
+        if self.type == "int":
+            bad = [f"{k} = {v}" for k, v in (("lower", self.lower), ("upper", self.upper))
+                   if v != round(v)]  # fmt: skip
+            if bad:
+                raise ValueError(
+                    "an integer variable needs whole-number bounds (got "
+                    f"{', '.join(bad)}; its values are the integers between)"
+                )
         return self
 
 
@@ -213,6 +221,23 @@ class ProblemConfig(_Strict):
         dup = {n for n in names if names.count(n) > 1}
         if dup:
             raise ValueError(f"duplicate variable names: {sorted(dup)}")
+        for group, items in (("objectives", self.objectives), ("constraints", self.constraints)):
+            seen = [o.name for o in items]
+            dup = sorted({n for n in seen if seen.count(n) > 1})
+            if dup:
+                raise ValueError(f"{group}: each name once (repeated: {', '.join(dup)})")
+        # every config path written by at most one variable or derived quantity of a stage
+        writers: dict[tuple[str, str], str] = {}
+        items = [(f"variables.{i} ({v.name})", v.paths, v.applies_to)
+                 for i, v in enumerate(self.variables)]  # fmt: skip
+        items += [(f"derived.{i}", d.paths, d.applies_to) for i, d in enumerate(self.derived)]
+        for who, paths, applies in items:
+            for path in paths:
+                for stage in ("levitation", "operation") if applies == "all" else (applies,):
+                    other = writers.setdefault((path, stage), who)
+                    if other != who:
+                        raise ValueError(f"{who}.paths: {path!r} is also written by {other} "
+                                         "(a config path takes one value)")  # fmt: skip
         for i, d in enumerate(self.derived):
             try:
                 unknown = names_in(d.expression) - set(names)
