@@ -511,6 +511,65 @@ def studies_table(folder: Path) -> str | None:
     return "\n".join(rows) if found else None
 
 
+def _front(run_dir: Path) -> list[dict[str, float]] | None:
+    """The rows of a run's ``pareto.csv`` as numbers (None when the run is not there)."""
+    import csv
+
+    f = run_dir / "pareto.csv"
+    if not (run_dir / "optimization.json").exists() or not f.exists():
+        return None
+    with open(f, newline="") as fh:
+        return [{k: float(v) for k, v in r.items() if v not in ("", None)}
+                for r in csv.DictReader(fh)]  # fmt: skip
+
+
+def _dominated_2d(a: list[dict], b: list[dict]) -> int:
+    """How many designs of ``a`` some design of ``b`` dominates in mass and vibration
+    (Fig. 77's top view)."""
+    return sum(any(q["mass"] <= p["mass"] and q["vibration"] <= p["vibration"]
+                   and (q["mass"] < p["mass"] or q["vibration"] < p["vibration"]) for q in b)
+               for p in a)  # fmt: skip
+
+
+def ch8_trends_table(folder: Path) -> str | None:
+    """§ 8.2's trends and Figs. 77–79 from the ch. 8 run folders: each front's minimum
+    vibration and lightest design, Spearman's ρ of vibration and loss against mass, and
+    at each speed whose two-stage study ran, how many single-controller designs the
+    two-stage front dominates in the mass–vibration view and the reverse."""
+    from scipy.stats import spearmanr
+
+    rows = ["| study | minimum vibration mm | lightest design kg (its loss W) "
+            "| ρ vibration, loss against mass | two-stage front dominates single-controller "
+            "designs | single-controller front dominates two-stage designs |",
+            "|---|---|---|---|---|---|"]  # fmt: skip
+    fronts = {s: _front(folder / s) for s in STUDIES if s.startswith("homb")}
+    if not any(fronts.values()):
+        return None
+    for study, F in fronts.items():
+        if not F:
+            continue
+        light = min(F, key=lambda r: r["mass"])
+        m = [r["mass"] for r in F]
+        rv = spearmanr(m, [r["vibration"] for r in F]).statistic
+        rl = spearmanr(m, [r["power_loss"] for r in F]).statistic
+        two = single = "–"
+        if "2stage" in study:
+            other = fronts.get(study.replace("2stage_", ""))
+            if other:
+                two = f"{_dominated_2d(other, F)} of {len(other)}"
+                single = f"{_dominated_2d(F, other)} of {len(F)}"
+        rows.append(f"| `{study}` | {min(r['vibration'] for r in F) * 1e3:.6f} | "
+                    f"{light['mass']:.2f} ({light['power_loss']:.1f}) | {rv:+.2f}, {rl:+.2f} | "
+                    f"{two} | {single} |")  # fmt: skip
+    f72, f90 = fronts.get("homb_opt_7200"), fronts.get("homb_opt_9000")
+    if f72 and f90:
+        v72 = min(r["vibration"] for r in f72)
+        v90 = min(r["vibration"] for r in f90)
+        rows.append(f"| 7200 → 9000 rpm | {100 * (v90 / v72 - 1):+.0f} % (reference: about "
+                    f"+25 %; U Ω² +30 %) | – | – | – | – |")  # fmt: skip
+    return "\n".join(rows)
+
+
 def ch9_study_table(folder: Path, plot: Path | None = None) -> str | None:
     """§ 9.2.1's final generation and Fig. 94 from the ch. 9 run ``folder/hemb_opt_3600``:
     the feasible and front designs of the population at the reference's generation 120
@@ -759,6 +818,9 @@ def main(argv: list[str] | None = None) -> int:
         st = studies_table(Path(a.studies))
         if st is not None:
             new["studies"] = st
+        st = ch8_trends_table(Path(a.studies))
+        if st is not None:
+            new["ch8-trends"] = st
         plot = PAGE.parent / "images" / "ch9_hot_spot.png" if a.write else None
         st = ch9_study_table(Path(a.studies), plot)
         if st is not None:
