@@ -178,6 +178,24 @@ def test_malformed_toml(tmp_path):
             "transient.levitation.initial_position_m",
             "beyond the clearance",
         ),
+        (  # issue 34: a second slope steeper than the first, or below vacuum's
+            "homb_opt_base",
+            {"magnetic_materials.homb_iron.mu2_H_per_m": 1e-3},
+            "magnetic_materials.homb_iron",
+            "need μ₀ ≤ mu2_H_per_m < mu1_H_per_m",
+        ),
+        (
+            "homb_opt_base",
+            {"magnetic_materials.homb_iron.mu2_H_per_m": 1e-7},
+            "magnetic_materials.homb_iron",
+            "mu2_H_per_m = 1e-07 H/m",
+        ),
+        (  # issue 34: iron less permeable than vacuum
+            "homb_opt_base",
+            {"magnetic_materials.homb_iron": {"model": "linear", "permeability_H_per_m": 1e-7}},
+            "magnetic_materials.homb_iron",
+            "below μ₀",
+        ),
     ],
 )
 def test_inconsistent_configs_are_refused_by_name(name, overrides, field, says):

@@ -62,8 +62,18 @@ class MagneticMaterial(_Strict):
     def _complete(self) -> MagneticMaterial:
         if self.model == "linear" and self.permeability_H_per_m is None:
             raise ValueError("a linear magnetic material needs permeability_H_per_m > 0")
+        mu0 = 4e-7 * math.pi
+        if self.model == "linear" and self.permeability_H_per_m < mu0:
+            raise ValueError(f"permeability_H_per_m = {self.permeability_H_per_m:.4g} H/m is "
+                             f"below μ₀ = {mu0:.4g} H/m: iron is at least as permeable as "
+                             "vacuum")  # fmt: skip
         if self.model == "piecewise" and not self.b1_T < self.b2_T:
             raise ValueError(f"need b1_T < b2_T (got {self.b1_T} and {self.b2_T})")
+        if self.model == "piecewise" and not mu0 <= self.mu2_H_per_m < self.mu1_H_per_m:
+            raise ValueError(f"need μ₀ ≤ mu2_H_per_m < mu1_H_per_m: the curve flattens above "
+                             f"its knee b1_T (got mu1_H_per_m = {self.mu1_H_per_m:.4g}, "
+                             f"mu2_H_per_m = {self.mu2_H_per_m:.4g} H/m; "
+                             f"μ₀ = {mu0:.4g} H/m)")  # fmt: skip
         if self.model == "froehlich" and (self.js_T is None or self.hk_A_per_m is None):
             raise ValueError("a froehlich magnetic material needs js_T > 0 and hk_A_per_m > 0")
         return self
