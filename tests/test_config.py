@@ -190,6 +190,12 @@ def test_malformed_toml(tmp_path):
             "magnetic_materials.homb_iron",
             "mu2_H_per_m = 1e-07 H/m",
         ),
+        (  # issue 34: an IndexError in analyze after a clean validate
+            "homb_rotor",
+            {"analysis.response_nodes": []},
+            "analysis.response_nodes",
+            "at least 1 item",
+        ),
         (  # issue 34: iron less permeable than vacuum
             "homb_opt_base",
             {"magnetic_materials.homb_iron": {"model": "linear", "permeability_H_per_m": 1e-7}},

@@ -65,7 +65,10 @@ class AnalysisConfig(_Strict):
     campbell: StrictBool = True
     n_mode_shape_plots: Annotated[int, _NUMBER, Field(ge=0, le=12)] = 4
     n_response_speeds: Annotated[int, _NUMBER, Field(ge=10, le=5000)] = 300
-    response_nodes: list[Annotated[int, _NUMBER, Field(ge=1)]] | None = None
+    # None: the bearing, sensor and unbalance nodes; an empty list ran into an IndexError
+    response_nodes: (
+        Annotated[list[Annotated[int, _NUMBER, Field(ge=1)]], Field(min_length=1)] | None
+    ) = None
     sensitivity_min_frequency_hz: PositiveFloat = 1.0
     sensitivity_max_frequency_hz: PositiveFloat = 2000.0
     n_sensitivity_frequencies: Annotated[int, _NUMBER, Field(ge=20, le=5000)] = 400
