@@ -177,3 +177,24 @@ def test_output_paths_are_checked_before_any_work(tmp_path, capsys):
     bad.write_text(text.replace('name = "homb_rotor"', 'name = "../../escape"'))
     assert main(["analyze", str(bad)]) == 2
     assert "cannot be a folder name" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "says"),
+    [
+        ("--seed", "-1", "argument --seed: -1 is outside 0..4294967295"),
+        ("--population", "2", "argument --population: 2 is outside 4..10000"),
+        ("--generations", "0", "argument --generations: 0 is outside 1..100000"),
+        ("--workers", "x", "argument --workers: 'x' is not an integer"),
+    ],
+)
+def test_optimize_options_are_refused_by_name_before_any_work(tmp_path, option, value, says):
+    """Issue 34: ``--seed -1`` had started the run and failed inside it without naming the
+    option.  Each bad number is refused by argparse (exit 2) naming its option and range,
+    and no run folder is made."""
+    out = tmp_path / "run"
+    p = subprocess.run([sys.executable, "-m", "ambopt", "optimize",
+                        ambopt.example_path("homb_opt_3600"), "--out", str(out), option, value],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert p.returncode == 2 and says in p.stderr, p.stderr
+    assert not out.exists()

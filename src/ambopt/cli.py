@@ -329,6 +329,21 @@ def _cmd_stages(args: argparse.Namespace) -> int:
     return 0
 
 
+def _int_in(lo: int, hi: int):
+    """An argparse type: an integer in lo..hi, refused as ``argument --NAME: ...``."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{v} is outside {lo}..{hi}")
+        return v
+
+    return parse
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="ambopt",
@@ -351,13 +366,16 @@ def _parser() -> argparse.ArgumentParser:
     o.add_argument("problem", help="problem TOML file")
     o.add_argument("--out", help="run folder (default out/NAME)")
     o.add_argument("--resume", action="store_true", help="continue the run in --out")
-    o.add_argument("--workers", type=int, help="local worker processes (default 1)")
+    o.add_argument("--workers", type=_int_in(1, 1024),
+                   help="local worker processes (default 1)")  # fmt: skip
     o.add_argument("--scheduler", help="Dask scheduler address (cluster runs)")
-    o.add_argument("--seed", type=int)
+    o.add_argument("--seed", type=_int_in(0, 2**32 - 1))
     o.add_argument("--algorithm", choices=["nsga2", "ncga", "surrogate"])
-    o.add_argument("--population", type=int)
+    o.add_argument("--population", type=_int_in(4, 10000))
     o.add_argument(
-        "--generations", type=int, help="generations (with a stopping criterion: the cap)"
+        "--generations",
+        type=_int_in(1, 100000),
+        help="generations (with a stopping criterion: the cap)",
     )
     o.add_argument(
         "--until-converged",
