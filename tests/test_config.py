@@ -190,6 +190,13 @@ def test_malformed_toml(tmp_path):
             "magnetic_materials.homb_iron",
             "mu2_H_per_m = 1e-07 H/m",
         ),
+        (  # issue 34: a NUL was found only when a file was named by it, after the work
+            "homb_rotor",
+            {"name": "a\x00b"},
+            "name",
+            "control character (U+0000 at position 2)",
+        ),
+        ("homb_rotor", {"bearings.0.name": "x" * 300}, "bearings.0.name", "at most 100"),
         (  # issue 34: an IndexError in analyze after a clean validate
             "homb_rotor",
             {"analysis.response_nodes": []},

@@ -13,7 +13,7 @@ from pydantic import (
 )
 
 from .control import ControlLoop, IdealPD
-from .units import _NUMBER, FiniteFloat, NonNegFloat, PositiveFloat, _Strict
+from .units import _NUMBER, FiniteFloat, Name, NonNegFloat, PositiveFloat, _Strict
 
 
 class LinearBearing(_Strict):
@@ -24,7 +24,7 @@ class LinearBearing(_Strict):
     """
 
     type: Literal["linear"] = "linear"
-    name: str
+    name: Name
     node: Annotated[int, _NUMBER, Field(ge=1)]
     kyy_N_per_m: FiniteFloat
     kzz_N_per_m: FiniteFloat
@@ -80,7 +80,7 @@ class MagneticMaterial(_Strict):
 
 
 class _AMBBase(_Strict):
-    name: str
+    name: Name
     node: Annotated[int, _NUMBER, Field(ge=1)]
     turns: Annotated[int, _NUMBER, Field(ge=1, le=100000)]
     air_gap_m: PositiveFloat
@@ -285,6 +285,6 @@ Bearing = Annotated[Any, PlainValidator(_validate_bearing), BEARING_CONFIGS]
 class Sensor(_Strict):
     """A displacement sensor pair (y and z) at a node, serving one bearing."""
 
-    name: str
+    name: Name
     node: Annotated[int, _NUMBER, Field(ge=1)]
     bearing: str

@@ -13,6 +13,7 @@ from .catchers import BallBearingConfig, CatcherSupportConfig
 from .units import (
     _NUMBER,
     FiniteFloat,
+    Name,
     NonNegFloat,
     PositiveFloat,
     PositiveSpeedRpm,
@@ -39,7 +40,7 @@ class OperatingConfig(_Strict):
 class Unbalance(_Strict):
     """A mass unbalance m·e (kg·m) at a node, at a phase angle from +y towards +z."""
 
-    name: str = ""
+    name: Name = ""
     node: Annotated[int, _NUMBER, Field(ge=1)]
     amount_kg_m: NonNegFloat
     phase_deg: FiniteFloat = 0.0
@@ -71,7 +72,7 @@ class Catcher(_Strict):
     set by the ``restitution`` of an impact at ``restitution_speed_m_per_s``.  Levitation
     studies keep the spring–damper contact above."""
 
-    name: str = ""
+    name: Name = ""
     node: Annotated[int, _NUMBER, Field(ge=1)]
     clearance_m: PositiveFloat
     stiffness_N_per_m: PositiveFloat = 1.0e8
@@ -90,6 +91,6 @@ class Catcher(_Strict):
 class StaticLoad(_Strict):
     """A constant force (F_y, F_z) in N on a node (for example a process load)."""
 
-    name: str = ""
+    name: Name = ""
     node: Annotated[int, _NUMBER, Field(ge=1)]
     force_N: tuple[FiniteFloat, FiniteFloat]

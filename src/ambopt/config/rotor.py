@@ -12,7 +12,7 @@ from pydantic import (
     model_validator,
 )
 
-from .units import _NUMBER, FiniteFloat, NonNegFloat, PositiveFloat, _Strict
+from .units import _NUMBER, FiniteFloat, Name, NonNegFloat, PositiveFloat, _Strict
 
 
 class Material(_Strict):
@@ -64,7 +64,7 @@ class ShaftSection(_Strict):
     density out to that diameter without adding stiffness.
     """
 
-    name: str = ""
+    name: Name = ""
     length_m: PositiveFloat
     outer_diameter_m: PositiveFloat
     inner_diameter_m: NonNegFloat = 0.0
@@ -187,7 +187,7 @@ class Disk(_Strict):
     ``width_m`` and ``material`` (a name from ``materials``).
     """
 
-    name: str = ""
+    name: Name = ""
     node: Annotated[int, _NUMBER, Field(ge=1)]
     mass_kg: NonNegFloat | None = None
     polar_inertia_kg_m2: NonNegFloat | None = None
@@ -224,6 +224,6 @@ class Disk(_Strict):
 class PointMass(_Strict):
     """A concentrated mass without rotary inertia at a node."""
 
-    name: str = ""
+    name: Name = ""
     node: Annotated[int, _NUMBER, Field(ge=1)]
     mass_kg: NonNegFloat

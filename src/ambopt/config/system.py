@@ -20,7 +20,7 @@ from .losses import LossesConfig, ThermalConfig
 from .rotor import Disk, Material, PointMass, RotorConfig
 from .support import SupportConfig
 from .transient import TransientConfig
-from .units import _NUMBER, PositiveFloat, _Strict
+from .units import _NUMBER, Name, PositiveFloat, _Strict
 
 
 class ReductionConfig(_Strict):
@@ -78,7 +78,7 @@ class AnalysisConfig(_Strict):
 class SystemConfig(_Strict):
     """One design: rotor, attached masses, bearings, sensors, support, operating point."""
 
-    name: str = Field(min_length=1)
+    name: Name = Field(min_length=1)
     description: str = ""
     conventions: ConventionsConfig = ConventionsConfig()
     materials: dict[str, Material] = Field(min_length=1)

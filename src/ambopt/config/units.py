@@ -6,6 +6,7 @@ from functools import cache
 from typing import Annotated
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     BeforeValidator,
     ConfigDict,
@@ -31,6 +32,25 @@ FiniteFloat = Annotated[float, _NUMBER, Field(allow_inf_nan=False)]
 MAX_RPM = 1.0e6
 SpeedRpm = Annotated[float, _NUMBER, Field(ge=0, le=MAX_RPM, allow_inf_nan=False)]
 PositiveSpeedRpm = Annotated[float, _NUMBER, Field(gt=0, le=MAX_RPM, allow_inf_nan=False)]
+
+
+#: the longest name a config part may have (it becomes part of file names and plot titles)
+MAX_NAME = 100
+
+
+def _name(v: str) -> str:
+    """Refuse a name with a control character (a NUL was found only after the analyses,
+    when a file named by it was written) or longer than ``MAX_NAME`` characters."""
+    bad = next((i for i, c in enumerate(v) if ord(c) < 32 or ord(c) == 127), None)
+    if bad is not None:
+        raise ValueError(f"a name may not hold a control character (U+{ord(v[bad]):04X} at "
+                         f"position {bad + 1})")  # fmt: skip
+    if len(v) > MAX_NAME:
+        raise ValueError(f"a name has at most {MAX_NAME} characters (got {len(v)})")
+    return v
+
+
+Name = Annotated[str, AfterValidator(_name)]
 
 
 # The largest magnitude each quantity may take, by the unit its field name ends with

@@ -49,6 +49,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from ..config.examples import example_path
 from ..config.loader import ConfigError, _format_validation_error
 from ..config.schema import _NUMBER
+from ..config.units import Name
 from .expr import ExpressionError, names_in
 
 __all__ = [
@@ -204,7 +205,7 @@ class TerminationConfig(_Strict):
 class ProblemConfig(_Strict):
     """One optimization problem (see the module docstring)."""
 
-    name: Annotated[str, Field(min_length=1)]
+    name: Annotated[Name, Field(min_length=1)]
     description: str = ""
     base: str
     overrides: dict[str, Any] = Field(default_factory=dict)
