@@ -954,3 +954,17 @@ def test_problem_files_are_checked_as_a_whole(name, edit, says):
     assert says in str(err.value), str(err.value)
     two = tomllib.loads(Path(ambopt.example_path("homb_opt_2stage_3600")).read_text())
     ProblemConfig.model_validate(two)  # gains per stage on one path each: accepted
+
+
+def test_a_base_that_is_a_problem_file_is_refused_by_name(tmp_path):
+    """Issue 34: a problem whose base is a problem file (or itself) got a message about
+    unbalances; it is refused as what it is, exit 2."""
+    text = Path(ambopt.example_path("homb_opt_3600")).read_text()
+    (tmp_path / "other.toml").write_text(text)
+    for base in ("other.toml", "self.toml"):
+        f = tmp_path / "self.toml"
+        f.write_text(text.replace('base = "homb_opt_base"', f'base = "{base}"'))
+        cmd = [sys.executable, "-m", "ambopt", "optimize", str(f), "--out", str(tmp_path / "o")]
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        assert p.returncode == 2 and "is a problem file" in p.stderr, p.stderr
+        assert "base" in p.stderr and not (tmp_path / "o").exists()

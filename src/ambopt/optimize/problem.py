@@ -363,6 +363,9 @@ def check_against_base(prob: ProblemConfig, base: Path) -> list[str]:
         data = tomllib.loads(base.read_text(encoding="utf-8"))
     except (OSError, tomllib.TOMLDecodeError) as exc:
         return [f"base: {base}: {exc}"]
+    if any(k in data for k in ("variables", "objectives", "base")):
+        return [f"base: {base} is a problem file (it has variables, objectives or a base of "
+                "its own); base must name a config, a file or a shipped example"]  # fmt: skip
     out: list[str] = []
     for path in prob.overrides:
         f = field_at(path, data)
