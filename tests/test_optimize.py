@@ -968,3 +968,39 @@ def test_a_base_that_is_a_problem_file_is_refused_by_name(tmp_path):
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
         assert p.returncode == 2 and "is a problem file" in p.stderr, p.stderr
         assert "base" in p.stderr and not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    ("expression", "says"),
+    [
+        ("air_gap.real", "Attribute is not part of the language"),
+        ("(lambda: 1)()", "only calls of abs, cos, max, min, sin, sqrt, tan"),
+        ("[1,2][0]", "Subscript is not part of the language"),
+        ("air_gap < 1", "Compare is not part of the language"),
+        ("True + air_gap", "only numbers, not True"),
+        ("10 ** 10 ** 10", "overflows at the midpoint"),
+        ("air_gap / (air_gap - air_gap)", "float division by zero at air_gap = 0.00075"),
+        ("sqrt(air_gap - 0.0005)", "math domain error at air_gap = 0.0003"),
+        ("+".join(["1"] * 100000), "at most 2000 characters (got 199999)"),
+    ],
+)  # fmt: skip
+def test_expressions_are_checked_at_load(expression, says):
+    """Issue 34: expressions were checked only for their names, so these loaded and then
+    failed every design (exit 0), or ended in a RecursionError.  Each construct outside
+    the language is refused, and each expression is evaluated at the midpoint and the
+    corners of its variables' box, where an overflow, a division by zero or a domain error
+    is refused with the point; the shipped problems' expressions pass."""
+    import copy
+    import tomllib
+
+    from pydantic import ValidationError
+
+    from ambopt.optimize.problem import ProblemConfig
+
+    data = tomllib.loads(Path(ambopt.example_path("homb_opt_3600")).read_text())
+    bad = copy.deepcopy(data)
+    bad["derived"][0]["expression"] = expression
+    with pytest.raises(ValidationError) as err:
+        ProblemConfig.model_validate(bad)
+    assert "derived.0.expression: " + says in str(err.value), str(err.value)
+    ProblemConfig.model_validate(data)

@@ -13,7 +13,10 @@ import math
 import operator
 from collections.abc import Mapping
 
-__all__ = ["ExpressionError", "evaluate", "names_in"]
+__all__ = ["MAX_LENGTH", "ExpressionError", "check", "evaluate", "names_in"]
+
+#: the longest expression, characters (a 100 000-term one ended in a RecursionError)
+MAX_LENGTH = 2000
 
 _BIN = {
     ast.Add: operator.add,
@@ -39,10 +42,45 @@ class ExpressionError(ValueError):
 
 
 def _parse(text: str) -> ast.Expression:
+    if len(text) > MAX_LENGTH:
+        raise ExpressionError(f"at most {MAX_LENGTH} characters (got {len(text)})")
     try:
         return ast.parse(text, mode="eval")
     except SyntaxError as exc:
         raise ExpressionError(f"cannot parse {text!r}: {exc.msg}") from None
+    except (RecursionError, MemoryError):
+        raise ExpressionError(f"too deeply nested to parse ({len(text)} characters)") from None
+
+
+def check(text: str) -> None:
+    """Refuse, without values, any construct the language does not have: attributes
+    (``x.real``), subscripts, lists, lambdas, comparisons, keyword arguments, calls of
+    anything but the listed functions, non-numeric constants.
+
+    Raises
+    ------
+    ExpressionError
+        Naming the construct.
+    """
+    for node in ast.walk(_parse(text)):
+        if isinstance(node, ast.Expression | ast.Load | ast.Name | ast.operator | ast.unaryop):
+            if isinstance(node, ast.operator) and type(node) not in _BIN:
+                raise ExpressionError(f"operator {type(node).__name__} not allowed in {text!r}")
+            if isinstance(node, ast.unaryop) and not isinstance(node, ast.USub | ast.UAdd):
+                raise ExpressionError(f"operator {type(node).__name__} not allowed in {text!r}")
+            continue
+        if isinstance(node, ast.Constant):
+            if isinstance(node.value, bool) or not isinstance(node.value, int | float):
+                raise ExpressionError(f"only numbers, not {node.value!r}, in {text!r}")
+            continue
+        if isinstance(node, ast.BinOp | ast.UnaryOp):
+            continue
+        if isinstance(node, ast.Call):
+            if not (isinstance(node.func, ast.Name) and node.func.id in _FUN) or node.keywords:
+                raise ExpressionError(f"only calls of {', '.join(sorted(_FUN))} are allowed "
+                                      f"in {text!r}")  # fmt: skip
+            continue
+        raise ExpressionError(f"{type(node).__name__} is not part of the language, in {text!r}")
 
 
 def names_in(text: str) -> set[str]:

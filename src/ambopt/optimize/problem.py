@@ -50,7 +50,7 @@ from ..config.examples import example_path
 from ..config.loader import ConfigError, _format_validation_error
 from ..config.schema import _NUMBER
 from ..config.units import Name
-from .expr import ExpressionError, names_in
+from .expr import ExpressionError, check, evaluate, names_in
 
 __all__ = [
     "AlgorithmConfig",
@@ -241,11 +241,15 @@ class ProblemConfig(_Strict):
                                          "(a config path takes one value)")  # fmt: skip
         for i, d in enumerate(self.derived):
             try:
+                check(d.expression)
                 unknown = names_in(d.expression) - set(names)
             except ExpressionError as exc:
                 raise ValueError(f"derived.{i}.expression: {exc}") from None
             if unknown:
                 raise ValueError(f"derived.{i}.expression: unknown names {sorted(unknown)}")
+            bad = _fails_in_the_box(d.expression, self.variables)
+            if bad:
+                raise ValueError(f"derived.{i}.expression: {bad}")
         for group, items in (("objectives", self.objectives), ("constraints", self.constraints)):
             for i, o in enumerate(items):
                 head = o.key.split(".")[0]
@@ -276,6 +280,31 @@ class ProblemConfig(_Strict):
 
         keys = [o.key for o in [*self.objectives, *self.constraints]]
         return tuple(dict.fromkeys(stage_of(k) for k in keys))
+
+
+def _fails_in_the_box(text: str, variables: list[Variable]) -> str:
+    """Why an expression fails at the midpoint or a corner of the box of the variables it
+    uses (an overflow, a division by zero, a math domain error, a non-finite value), or
+    "" where it gives a finite number at every one of them (at most 2⁸ corners; beyond
+    eight variables, the corners of the first eight with the rest at their midpoints)."""
+    import itertools
+
+    used = [v for v in variables if v.name in names_in(text)]
+    mid = {v.name: (v.lower + v.upper) / 2 for v in variables}
+    points = [mid]
+    for corner in itertools.product(*[(v.lower, v.upper) for v in used[:8]]):
+        points.append({**mid, **{v.name: c for v, c in zip(used, corner, strict=False)}})
+    for vals in points:
+        try:
+            val = evaluate(text, vals)
+        except (OverflowError, ZeroDivisionError, ValueError, TypeError) as exc:
+            at = ", ".join(f"{v.name} = {vals[v.name]:g}" for v in used) or "the midpoint"
+            why = "overflows" if isinstance(exc, OverflowError) else str(exc)
+            return f"{why} at {at}"
+        if not math.isfinite(val):
+            at = ", ".join(f"{v.name} = {vals[v.name]:g}" for v in used)
+            return f"gives {val} at {at}"
+    return ""
 
 
 def results_sections() -> set[str]:
