@@ -198,3 +198,22 @@ def test_optimize_options_are_refused_by_name_before_any_work(tmp_path, option, 
                        capture_output=True, text=True, timeout=120)  # fmt: skip
     assert p.returncode == 2 and says in p.stderr, p.stderr
     assert not out.exists()
+
+
+def test_validate_checks_a_problem_file_as_optimize_does(tmp_path):
+    """Issue 34: ``validate`` on a problem file listed nine schema errors of a config.  It
+    is recognized and loaded as ``optimize`` loads it (base, paths, keys, expressions),
+    without evaluating a design: a shipped problem is valid, a bad key exits 2 naming it."""
+    prob = ambopt.example_path("homb_opt_3600")
+    p = subprocess.run([sys.executable, "-m", "ambopt", "validate", prob],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert p.returncode == 0 and "valid problem (homb_opt_3600: 10 variables" in p.stdout
+    text = Path(prob).read_text(encoding="utf-8")
+    base = ambopt.example_path("homb_opt_base")
+    text = text.replace('base = "homb_opt_base"', f'base = "{base}"')
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("power_loss_W.total", "power_loss_W.totl"), encoding="utf-8")
+    p = subprocess.run([sys.executable, "-m", "ambopt", "validate", str(bad)],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert p.returncode == 2 and "nearest: power_loss_W.total" in p.stderr, p.stderr
+    assert "Traceback" not in p.stderr

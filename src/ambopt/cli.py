@@ -74,7 +74,27 @@ def _warn(cfg) -> None:
         print(f"warning: {w}", file=sys.stderr)
 
 
+def _is_problem_file(path: str) -> bool:
+    """Whether a TOML file is an optimization problem (it has variables or objectives);
+    a file that cannot be read or parsed is left to the config loader's messages."""
+    import tomllib
+
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return False
+    return "variables" in data or "objectives" in data
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
+    if _is_problem_file(args.config):  # checked as `optimize` loads it, no design evaluated
+        from .optimize.problem import load_problem
+
+        prob, base = load_problem(args.config)
+        print(f"{args.config}: valid problem ({prob.name}: {prob.n_var} variables, "
+              f"{len(prob.objectives)} objectives, {len(prob.constraints)} constraints; "
+              f"base {base})")  # fmt: skip
+        return 0
     cfg = load_config(args.config)
     _warn(cfg)
     print(f"{args.config}: valid ({cfg.name}: {cfg.n_nodes} nodes, {len(cfg.bearings)} bearings)")
