@@ -301,6 +301,23 @@ def test_a_store_in_use_damaged_or_emptied_is_refused_and_left_untouched(zdt_run
         assert p.returncode == 2, (name, err)
         assert "evaluations.sqlite" in err and "Traceback" not in err, (name, err)
         assert (d / "evaluations.sqlite").read_bytes() == data, name
+    # issue 34: a record whose bytes were flipped (the file itself intact) exited 1 with a
+    # raw decoding error; it is a damaged store, named, exit 2, and left as it is
+    import sqlite3
+
+    for name, damage in (("record", "UPDATE evaluations SET record = substr(record, 1, 10) "
+                                    "|| '@@' || substr(record, 13) WHERE rowid = 1"),
+                         ("text", "UPDATE evaluations SET record = CAST(X'80FF7B' AS TEXT) "
+                                  "WHERE rowid = 2")):  # fmt: skip
+        d = tmp_path / f"flipped_{name}"
+        shutil.copytree(full, d)
+        with sqlite3.connect(d / "evaluations.sqlite") as con:
+            con.execute(damage)
+        data = (d / "evaluations.sqlite").read_bytes()
+        p = _cli("optimize", str(prob), "--out", str(d), "--resume")
+        _out, err = p.communicate(timeout=60)
+        assert p.returncode == 2 and "damaged (" in err and "Traceback" not in err, (name, err)
+        assert (d / "evaluations.sqlite").read_bytes() == data, name
 
 
 def test_a_resume_after_editing_the_base_config_is_refused(tmp_path):

@@ -158,18 +158,31 @@ class Store:
         )
         self.db.commit()
 
+    def _damaged(self, what: str, exc: BaseException) -> StoreError:
+        return StoreError(f"{self.path}: damaged ({what} cannot be read: "
+                          f"{type(exc).__name__}: {exc}); it was left as it is: move it away "
+                          "or give another --out")  # fmt: skip
+
     def get_many(self, keys: list[str]) -> dict[str, Evaluation]:
-        """Stored evaluations of the given keys."""
+        """Stored evaluations of the given keys (StoreError naming a record that cannot be
+        read: flipped bytes, a truncated record, text that is not UTF-8)."""
         out: dict[str, Evaluation] = {}
-        for i in range(0, len(keys), 500):
-            chunk = keys[i : i + 500]
-            q = ",".join("?" * len(chunk))
-            for key, rec in self.db.execute(
-                f"SELECT key, record FROM evaluations WHERE key IN ({q})", chunk
-            ):
-                d = json.loads(rec)
-                d["objectives"] = [float("nan") if v is None else v for v in d["objectives"]]
-                out[key] = Evaluation.from_dict(d)
+        try:
+            for i in range(0, len(keys), 500):
+                chunk = keys[i : i + 500]
+                q = ",".join("?" * len(chunk))
+                for key, rec in self.db.execute(
+                    f"SELECT key, record FROM evaluations WHERE key IN ({q})", chunk
+                ):
+                    try:
+                        d = json.loads(rec)
+                        d["objectives"] = [float("nan") if v is None else v
+                                           for v in d["objectives"]]  # fmt: skip
+                        out[key] = Evaluation.from_dict(d)
+                    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+                        raise self._damaged(f"the record of design {key}", exc) from None
+        except (sqlite3.DatabaseError, UnicodeDecodeError) as exc:
+            raise self._damaged("a record", exc) from None
         return out
 
     def count(self) -> int:
@@ -178,8 +191,11 @@ class Store:
 
     def all(self) -> list[dict[str, Any]]:
         """Every evaluation as a dict (with its generation), in insertion order."""
-        rows = self.db.execute("SELECT generation, record FROM evaluations ORDER BY rowid")
-        return [{"generation": g, **json.loads(r)} for g, r in rows]
+        try:
+            rows = self.db.execute("SELECT generation, record FROM evaluations ORDER BY rowid")
+            return [{"generation": g, **json.loads(r)} for g, r in rows]
+        except (sqlite3.DatabaseError, UnicodeDecodeError, ValueError, TypeError) as exc:
+            raise self._damaged("a record", exc) from None
 
     # ------------------------------------------------------------------ checkpoints
     def checkpoint(self, generation: int, data: dict[str, Any]) -> None:
@@ -192,8 +208,11 @@ class Store:
 
     def checkpoints(self) -> list[dict[str, Any]]:
         """All checkpoints in generation order."""
-        rows = self.db.execute("SELECT data FROM checkpoints ORDER BY generation")
-        return [json.loads(r[0]) for r in rows]
+        try:
+            rows = self.db.execute("SELECT data FROM checkpoints ORDER BY generation")
+            return [json.loads(r[0]) for r in rows]
+        except (sqlite3.DatabaseError, UnicodeDecodeError, ValueError, TypeError) as exc:
+            raise self._damaged("a checkpoint", exc) from None
 
     def last_generation(self) -> int:
         """The last checkpointed generation (0 if none)."""
@@ -220,6 +239,9 @@ def _check(path: Path) -> None:
             ok = con.execute("PRAGMA quick_check").fetchone()[0]
             rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
             tables = {r[0] for r in rows}
+            missing = {"evaluations", "checkpoints", "meta"} - tables
+            if ok == "ok" and not missing:
+                _check_records(path, con)
         finally:
             con.close()
     except sqlite3.DatabaseError as exc:
@@ -228,10 +250,30 @@ def _check(path: Path) -> None:
     if ok != "ok":
         raise StoreError(f"{path}: damaged (SQLite integrity check: {ok}); it was left as it "
                          "is: move it away or give another --out")  # fmt: skip
-    missing = {"evaluations", "checkpoints", "meta"} - tables
     if missing:
         raise StoreError(f"{path}: not an ambopt store (no table {', '.join(sorted(missing))}); "
                          "it was left as it is")  # fmt: skip
+
+
+def _check_records(path: Path, con: sqlite3.Connection) -> None:
+    """Refuse (StoreError) a store with a record or checkpoint that does not parse (flipped
+    bytes inside an intact file), before anything is written to it: every record is read
+    once (about 30 µs each)."""
+    key = "?"
+    try:
+        for k, rec in con.execute("SELECT key, record FROM evaluations"):
+            key = k  # named in the refusal
+            d = json.loads(rec)
+            if not isinstance(d, dict) or not isinstance(d.get("objectives"), list):
+                raise ValueError("not an evaluation record")
+        key = "a checkpoint"
+        for (data,) in con.execute("SELECT data FROM checkpoints"):
+            json.loads(data)
+    except (ValueError, TypeError, UnicodeDecodeError, sqlite3.DatabaseError) as exc:
+        what = key if key == "a checkpoint" else f"the record of design {key}"
+        raise StoreError(f"{path}: damaged ({what} cannot be read: {type(exc).__name__}: "
+                         f"{exc}); it was left as it is: move it away or give another --out"
+                         ) from None  # fmt: skip
 
 
 def _acquire(lock_path: Path):
