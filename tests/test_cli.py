@@ -217,3 +217,12 @@ def test_validate_checks_a_problem_file_as_optimize_does(tmp_path):
                        capture_output=True, text=True, timeout=120)  # fmt: skip
     assert p.returncode == 2 and "nearest: power_loss_W.total" in p.stderr, p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_plot_file_names_of_bearings_that_sanitize_alike_are_unique():
+    """Issue 34: bearings named ``A/B`` and ``A?B`` both became ``bearing_A_B.png`` and one
+    plot overwrote the other; the second now gets a suffix, case ignored."""
+    from ambopt.report.render import _file_safe_names
+
+    names = _file_safe_names(["A/B", "A?B", "a_b", "AMB-A"])
+    assert names == {"A/B": "A_B", "A?B": "A_B_2", "a_b": "a_b_3", "AMB-A": "AMB-A"}

@@ -79,6 +79,7 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []
+    safe = _file_safe_names([b["name"] for b in results.get("bearings", [])])
     if "geometry" in results:
         fig = plots.rotor_profile_figure(results["geometry"], f"{results['name']}: rotor profile")
         files.append(plots.save_figure(fig, out / "rotor_profile.png"))
@@ -88,7 +89,7 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
     for b in results.get("bearings", []):
         if b.get("force_map"):
             fig = plots.actuator_figure(b)
-            files.append(plots.save_figure(fig, out / f"bearing_{_file_safe(b['name'])}.png"))
+            files.append(plots.save_figure(fig, out / f"bearing_{safe[b['name']]}.png"))
     if "eigenvalues" in results:
         fig = plots.eigenvalue_map_figure(results["eigenvalues"], results.get("modal"))
         files.append(plots.save_figure(fig, out / "eigenvalues.png"))
@@ -136,7 +137,7 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
     for entry in (results.get("thermal") or {}).get("per_bearing", []):
         if entry.get("field"):
             fig = plots_power.temperature_figure(entry)
-            name = f"temperature_{_file_safe(entry['bearing'])}.png"
+            name = f"temperature_{safe.get(entry['bearing'], _file_safe(entry['bearing']))}.png"
             files.append(plots.save_figure(fig, out / name))
     page = out / "report.html"
     page.write_text(_html(results, [f.name for f in files]), encoding="utf-8")
@@ -147,6 +148,23 @@ def render(results: dict[str, Any], out_dir: str | Path) -> list[Path]:
 def _file_safe(name: str) -> str:
     """A bearing name as part of a file name."""
     return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in name)
+
+
+def _file_safe_names(names: list[str]) -> dict[str, str]:
+    """Each name's part of a file name, unique: names that sanitize alike (``A/B`` and
+    ``A?B`` both give ``A_B``) get ``_2``, ``_3`` … in their order, so no plot overwrites
+    another's (issue 34); the comparison ignores case, for case-insensitive file systems."""
+    out: dict[str, str] = {}
+    used: set[str] = set()
+    for n in names:
+        base = _file_safe(n)
+        cand, k = base, 1
+        while cand.lower() in used:
+            k += 1
+            cand = f"{base}_{k}"
+        used.add(cand.lower())
+        out[n] = cand
+    return out
 
 
 def _fmt(v: Any, digits: int = 5) -> str:
