@@ -226,3 +226,18 @@ def test_plot_file_names_of_bearings_that_sanitize_alike_are_unique():
 
     names = _file_safe_names(["A/B", "A?B", "a_b", "AMB-A"])
     assert names == {"A/B": "A_B", "A?B": "A_B_2", "a_b": "a_b_3", "AMB-A": "AMB-A"}
+
+
+@pytest.mark.skipif(not Path("/proc/self").exists(), reason="needs Linux's /proc")
+def test_an_output_folder_that_cannot_be_written_is_refused_before_any_stage(tmp_path, capsys):
+    """Issue 34: an --out under /proc (or read-only, or on a full file system) was found
+    only after all the work, as an internal error.  A probe file is written first: exit 2
+    naming the path, no stage run, and nothing left behind where the probe made folders."""
+    assert main(["analyze", ambopt.example_path("homb_rotor"), "--out", "/proc/ambopt/x"]) == 2
+    err = capsys.readouterr()
+    assert "--out /proc/ambopt/x: cannot be written" in err.err and "analyzing" not in err.out
+    ok = tmp_path / "a" / "b"
+    from ambopt.cli import _probe
+
+    _probe(ok, "--out")
+    assert not (tmp_path / "a").exists()  # the folders the probe made are removed again

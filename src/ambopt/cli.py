@@ -38,7 +38,40 @@ def _out_dir(given: str | None, name: str) -> Path:
         out = Path(given)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a folder")
+    _probe(out, "--out" if given is not None else "the output folder")
     return out
+
+
+def _probe(out: Path, what: str) -> None:
+    """Refuse (UsageError) an output folder that cannot be written, before any work: the
+    missing folders are made, 4 KiB written to a probe file and synced (a full file
+    system fails here), and everything this made is removed again (read-only, /proc, no
+    space: each named with the path)."""
+    missing, p = [], out
+    while not p.exists() and p != p.parent:
+        missing.append(p)
+        p = p.parent
+    made: list[Path] = []
+    try:
+        for d in reversed(missing):
+            d.mkdir()
+            made.append(d)
+        probe = out / f".ambopt-probe-{os.getpid()}"
+        try:
+            with open(probe, "wb") as f:
+                f.write(b"\0" * 4096)
+                f.flush()
+                os.fsync(f.fileno())
+        finally:
+            probe.unlink(missing_ok=True)
+    except OSError as exc:
+        raise UsageError(f"{what} {out}: cannot be written ({exc.strerror or exc})") from None
+    finally:
+        for d in reversed(made):
+            try:
+                d.rmdir()
+            except OSError:
+                pass
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
