@@ -660,9 +660,10 @@ def run_studies(folder: Path, workers: int = 2) -> None:
 
 def algorithms_table(folder: Path, plot: Path | None = None) -> str | None:
     """Fig. 100 from ``folder/ch9_algorithms``: per algorithm, over its seeds, the
-    archive's hypervolume at generations 40, 80 and 120 (mean ± sd), its size and static
-    load range at 120 (every feasible non-dominated design found), and the final
-    population's front; with ``plot``, the hypervolume against generation."""
+    archive's hypervolume at generations 40, 80 and 120 (mean ± sd), each seed's archive
+    size and largest static load at 120 (the archive: every feasible non-dominated design
+    found), and the final population's front; with ``plot``, the hypervolume against
+    generation."""
     import numpy as np
 
     base = folder / "ch9_algorithms"
@@ -674,22 +675,21 @@ def algorithms_table(folder: Path, plot: Path | None = None) -> str | None:
     if not runs:
         return None
     rows = ["| algorithm | seeds | archive hypervolume at 40 / 80 / 120 (mean ± sd) "
-            "| archive designs at 120 | static load range of the archive kN "
+            "| archive designs at 120 | largest static load of each archive kN "
             "| front of the last population |",
             "|---|---|---|---|---|---|"]  # fmt: skip
     for algorithm, rs in runs.items():
         hv = {g: [next(h["archive_hypervolume"] for h in r["history"] if h["generation"] == g)
                   for r in rs] for g in (40, 80, 120)}  # fmt: skip
         size = [r["history"][-1]["archive_front"] for r in rs]
-        loads = []
-        for r in rs:
-            d = base / f"{algorithm}-{r['seed']}"
-            loads += [f["objectives"]["static_load"] for f in archive_designs(d)]
+        loads = [max(f["objectives"]["static_load"]
+                     for f in archive_designs(base / f"{algorithm}-{r['seed']}"))
+                 for r in rs]  # fmt: skip
         cells = " / ".join(f"{np.mean(v):.4f} ± {np.std(v, ddof=1) if len(v) > 1 else 0:.4f}"
                            for v in hv.values())  # fmt: skip
         rows.append(f"| {algorithm} | {', '.join(str(r['seed']) for r in rs)} | {cells} | "
                     f"{', '.join(str(x) for x in size)} | "
-                    f"{min(loads) / 1e3:.2f}–{max(loads) / 1e3:.2f} | "
+                    f"{', '.join(f'{x / 1e3:.2f}' for x in loads)} | "
                     f"{', '.join(str(r['history'][-1]['front']) for r in rs)} |")  # fmt: skip
     if plot is not None:
         import matplotlib
