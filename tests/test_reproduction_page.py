@@ -200,3 +200,24 @@ def test_eq29_without_the_flux_derate_reproduces_table11(points):
         assert r["hot_spot_C"] * 9 / 5 + 32 == pytest.approx(t["hot_F"], rel=0.10)
     assert rows["A"]["coils_A"]["+z"] == pytest.approx(R.FIG97["+z"], rel=0.05)
     assert rows["B"]["coils_A"]["+z"] == pytest.approx(13.0, rel=0.05)
+
+
+@pytest.mark.slow
+def test_a_study_row_of_the_page_regenerates(tmp_path):
+    """The study table comes from `make reproduce-studies`' runs; the searches rank by
+    values rounded to 6 digits, so a seed takes the same path on every machine.  One
+    study (the two-stage one at 9000 rpm, seed 1, about 5 minutes on 2 cores) is run
+    again here until converged and its row compared with the page's, cell for cell
+    (slow: `make test-all`)."""
+    import subprocess
+
+    study = "homb_opt_2stage_9000"
+    out = tmp_path / study
+    p = subprocess.run([sys.executable, "-m", "ambopt", "optimize", ambopt.example_path(study),
+                        "--out", str(out), "--workers", "2"],
+                       capture_output=True, text=True, timeout=3600)  # fmt: skip
+    assert p.returncode == 0, p.stderr[-2000:]
+    mine = [r for r in R.studies_table(tmp_path).splitlines() if f"`{study}`" in r]
+    page = R.page_blocks(R.PAGE.read_text(encoding="utf-8"))["studies"]
+    theirs = [r for r in page.splitlines() if f"`{study}`" in r]
+    assert mine == theirs and len(mine) == 1
