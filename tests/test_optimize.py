@@ -693,7 +693,7 @@ def test_workers_0_is_refused(tmp_path):
     cmd = [sys.executable, "-m", "ambopt", "optimize", ambopt.example_path("homb_opt_3600"),
            "--out", str(tmp_path / "o"), "--workers", "0"]  # fmt: skip
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    assert p.returncode == 2 and "--workers must be >= 1" in p.stderr
+    assert p.returncode == 2 and "argument --workers: 0 is outside 1..1024" in p.stderr
     assert "Traceback" not in p.stderr and not (tmp_path / "o").exists()
 
 

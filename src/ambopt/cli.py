@@ -234,9 +234,7 @@ def _executor(args: argparse.Namespace):
         # impure tasks: a resubmitted design is a new task (with the default pure=True
         # Dask would hand back the failed future of the same key)
         return client.get_executor(pure=False), None, client.close
-    workers = 1 if args.workers is None else args.workers
-    if workers < 1:
-        raise UsageError(f"--workers must be >= 1 (got {workers})")
+    workers = 1 if args.workers is None else args.workers  # >= 1: checked by argparse
     if workers == 1:
         return InlineExecutor(), None, lambda: None
     from .optimize.workers import LocalPool
@@ -260,11 +258,7 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
     from .optimize.store import StoreError
     from .report.optimization import convergence_line, write_run
 
-    prob, base = load_problem(args.problem)
-    for name in ("population", "generations"):
-        v = getattr(args, name)
-        if v is not None and v < (4 if name == "population" else 1):
-            raise UsageError(f"--{name} must be >= {4 if name == 'population' else 1}")
+    prob, base = load_problem(args.problem)  # --population, --generations: argparse checks
     out = _out_dir(args.out, prob.name)
     initial = None
     if args.initial:
