@@ -95,6 +95,12 @@ def test_material_needs_shear_data():
     assert "give shear_modulus_Pa" in _problems(d)
     d["materials"]["steel"]["shear_modulus_Pa"] = 5e10
     assert "shear_modulus_Pa > youngs_modulus_Pa / 3" in _problems(d)
+    # issue 34: E, G and ν given together must agree (E/(2(1 + ν)) = 7.69e10 Pa here)
+    d["materials"]["steel"].update(shear_modulus_Pa=9e10, poisson_ratio=0.3)
+    assert "disagree: E/(2(1 + ν)) = 7.692e+10 Pa against shear_modulus_Pa = 9e+10" in (
+        _problems(d))  # fmt: skip
+    d["materials"]["steel"]["shear_modulus_Pa"] = 7.8e10  # 1.4 % off: table rounding
+    parse_config(d)
 
 
 def test_disk_one_way_only():

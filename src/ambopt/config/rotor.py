@@ -38,6 +38,14 @@ class Material(_Strict):
                     f"E/(2G) - 1 = {nu:.4g} is no Poisson ratio: need "
                     "shear_modulus_Pa > youngs_modulus_Pa / 3 (i.e. -1 < ν < 0.5)"
                 )
+            if self.poisson_ratio is not None:  # all three given: they must agree
+                g = self.youngs_modulus_Pa / (2.0 * (1.0 + self.poisson_ratio))
+                if abs(self.shear_modulus_Pa - g) > 0.02 * g:
+                    raise ValueError(
+                        f"youngs_modulus_Pa, shear_modulus_Pa and poisson_ratio disagree: "
+                        f"E/(2(1 + ν)) = {g:.4g} Pa against shear_modulus_Pa = "
+                        f"{self.shear_modulus_Pa:.4g} Pa (within 2 % needed; or give two)"
+                    )
         return self
 
     @property
