@@ -209,6 +209,18 @@ def test_malformed_toml(tmp_path):
             "analysis.response_nodes",
             "at least 1 item",
         ),
+        (  # issue 34: a 1e-9 m section had ARPACK fail after 90 s
+            "homb_rotor",
+            {"rotor.sections.0.length_m": 1e-9},
+            "rotor.sections.0",
+            "are degenerate",
+        ),
+        (  # issue 34: the rotor lost 90 % of its mass with only a balance warning
+            "homb_rotor",
+            {"rotor.sections.1.mass_outer_diameter_m": 0.01},
+            "rotor.sections.1",
+            "mass_outer_diameter_m (0.01) must be at least outer_diameter_m (0.1)",
+        ),
         (  # issue 34: iron less permeable than vacuum
             "homb_opt_base",
             {"magnetic_materials.homb_iron": {"model": "linear", "permeability_H_per_m": 1e-7}},

@@ -64,6 +64,12 @@ class Material(_Strict):
         return self.youngs_modulus_Pa / (2.0 * self.G) - 1.0
 
 
+#: the shortest element, as a share of its outer diameter: a Timoshenko element whose
+#: length is far below its diameter is shear-dominated and ill-conditioned (a 1e-9 m
+#: section had ARPACK fail to converge after 90 s); a thin collar is a few per cent
+MIN_ELEMENT_ASPECT = 1e-3
+
+
 class ShaftSection(_Strict):
     """A cylindrical (optionally hollow) length of shaft of one material.
 
@@ -88,9 +94,20 @@ class ShaftSection(_Strict):
                 f"({self.outer_diameter_m})"
             )
         if self.mass_outer_diameter_m is not None and (
-            self.mass_outer_diameter_m <= self.inner_diameter_m
-        ):
-            raise ValueError("mass_outer_diameter_m must be > inner_diameter_m")
+            self.mass_outer_diameter_m < self.outer_diameter_m
+        ):  # it adds material outside the shaft; below it the rotor lost mass silently
+            raise ValueError(
+                f"mass_outer_diameter_m ({self.mass_outer_diameter_m}) must be at least "
+                f"outer_diameter_m ({self.outer_diameter_m}): it adds non-structural "
+                "material outside the shaft"
+            )
+        n = self.n_elements or 1
+        if self.length_m / n < MIN_ELEMENT_ASPECT * self.outer_diameter_m:
+            raise ValueError(
+                f"elements of length_m / n_elements = {self.length_m / n:.3g} m on an "
+                f"outer_diameter_m of {self.outer_diameter_m} m are degenerate: an element "
+                f"must be at least {MIN_ELEMENT_ASPECT:g} of its diameter long"
+            )
         return self
 
 
@@ -160,6 +177,13 @@ class RotorConfig(_Strict):
             raise ValueError("node_positions_m needs at least 2 positions")
         if any(b <= a for a, b in pairwise(nodes)):
             raise ValueError("node_positions_m must increase strictly")
+        d_min = min(s.outer_diameter_m for s in self.sections)
+        short = min(b - a for a, b in pairwise(nodes))
+        if short < MIN_ELEMENT_ASPECT * d_min:
+            raise ValueError(
+                f"node_positions_m: an element of {short:.3g} m is degenerate (at least "
+                f"{MIN_ELEMENT_ASPECT:g} of the smallest outer_diameter_m, {d_min} m)"
+            )
         total = self.length_m
         tol = 1e-9 * max(total, 1.0)
         if abs(nodes[0]) > tol or abs(nodes[-1] - total) > tol:
