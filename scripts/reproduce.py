@@ -190,6 +190,7 @@ def ch9_point(point: str, reading: str) -> dict[str, Any]:
         "loss_machine_W": _get(pl, "total"),
         "components_W": {k: _per_actuator(pl, k) for k in _COMPONENTS},
         "hot_spot_C": _get(r, "thermal", "hot_spot_C"),
+        "hot_spot_F": _get(r, "thermal", "hot_spot_F"),
         "dmax_m": _get(op, "max_displacement_m"),
         "excursion_ratio": _get(op, "max_excursion_ratio"),
         "lift_margin_m": _get(lev, "lift_margin_m"),
@@ -272,12 +273,12 @@ def ch9_histories() -> tuple[list[dict], dict]:
                 "current_saturated_ms": _intervals(t, coil >= lim - 1e-6),
                 "flux_saturated_ms": _intervals(t, flux >= B_SAT),
                 "peak_flux_T": float(flux.max()), "peak_flux_ms": float(t[flux.argmax()]),
-                "inductance_H": float(ev_inductance(cfg)),
+                "inductance_H": float(_coil_inductance(cfg)),
             })  # fmt: skip
     return rows, curves
 
 
-def ev_inductance(cfg) -> float:
+def _coil_inductance(cfg) -> float:
     """The coil inductance of a design's first bearing, H (the reading's model)."""
     from ambopt.actuators.build import build_actuator
 
@@ -393,10 +394,6 @@ def ch8_losses_table(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
-def _f_of_c(c: float) -> float:
-    return c * 9 / 5 + 32
-
-
 def ch9_points_table(rows: list[dict]) -> str:
     out = ["| point | source | mass kg | D_max mm | D_max / C_min | lift margin mm "
            "| largest coil current lev / op A | steady coils +z / −z / ±y A | B_max op T "
@@ -421,7 +418,7 @@ def ch9_points_table(rows: list[dict]) -> str:
                 f"{_f(r['lift_margin_m'] * 1e3, '.3f')} | "
                 f"{_f(r['lev_coil_current_A'], '.2f')} / {_f(r['op_coil_current_A'], '.2f')} | "
                 f"{_f(c['+z'], '.2f')} / {_f(c['-z'], '.2f')} / {_f(c['+y'], '.2f')} | "
-                f"{_f(r['op_flux_T'], '.3f')} | {_f(_f_of_c(r['hot_spot_C']), '.1f')} | "
+                f"{_f(r['op_flux_T'], '.3f')} | {_f(r['hot_spot_F'], '.1f')} | "
                 f"{_f(r['sensitivity_peak'], '.2f')} | {_status(r)} |"
             )
     return "\n".join(out)
@@ -496,8 +493,9 @@ def studies_table(folder: Path) -> str | None:
             second = rng("vibration", 1e3, ".4f")
         if study in ("homb_opt_3600", "homb_opt_2stage_3600"):  # Table 8 is at 3600 rpm
             b = TABLE8["B"]
-            dom = sum(f["mass"] <= b["mass"] and f["vibration"] * 1e3 <= b["vibration_mm"]
-                      and f["power_loss"] / 2 <= b["loss"] for f in F)  # fmt: skip
+            pub = (b["mass"], b["vibration_mm"], b["loss"])
+            dom = sum(_dominates((f["mass"], f["vibration"] * 1e3, f["power_loss"] / 2), pub)
+                      for f in F)  # fmt: skip
             doms = f"Table 8's B: {dom}"
         elif study.startswith("homb"):
             doms = "– (Table 8 is at 3600 rpm)"
@@ -523,12 +521,17 @@ def _front(run_dir: Path) -> list[dict[str, float]] | None:
                 for r in csv.DictReader(fh)]  # fmt: skip
 
 
+def _dominates(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    """Whether ``a`` dominates ``b``, every entry minimized (negate one to maximize it)."""
+    return all(x <= y for x, y in zip(a, b, strict=True)) and a != b
+
+
 def _dominated_2d(a: list[dict], b: list[dict]) -> int:
     """How many designs of ``a`` some design of ``b`` dominates in mass and vibration
     (Fig. 77's top view)."""
-    return sum(any(q["mass"] <= p["mass"] and q["vibration"] <= p["vibration"]
-                   and (q["mass"] < p["mass"] or q["vibration"] < p["vibration"]) for q in b)
-               for p in a)  # fmt: skip
+    pa = [(r["mass"], r["vibration"]) for r in a]
+    pb = [(r["mass"], r["vibration"]) for r in b]
+    return sum(any(_dominates(q, p) for q in pb) for p in pa)
 
 
 def ch8_trends_table(folder: Path) -> str | None:
@@ -722,9 +725,13 @@ def archive_designs(run_dir: Path) -> list[dict]:
     with sqlite3.connect(run_dir / "evaluations.sqlite") as con:
         feas = [tuple(json.loads(o)) for (o,) in
                 con.execute("SELECT objectives FROM evaluations WHERE cv <= 0")]  # fmt: skip
-    keep = [p for p in feas if not any(
-        q[0] <= p[0] and q[1] >= p[1] and q[2] <= p[2] and q != p for q in feas)]  # fmt: skip
+    keep = [p for p in feas if not any(_dominates(_ch9(q), _ch9(p)) for q in feas)]
     return [{"objectives": {"mass": m, "static_load": s, "power_loss": w}} for m, s, w in keep]
+
+
+def _ch9(p: tuple[float, float, float]) -> tuple[float, float, float]:
+    """(mass, static load, loss) as three minimized values (the load negated)."""
+    return (p[0], -p[1], p[2])
 
 
 def blocks(data: dict[str, list[dict]]) -> dict[str, str]:
@@ -764,25 +771,20 @@ def dominating(points: list[tuple[float, float, float]], point: str) -> int:
     """How many (mass kg, load N, machine loss W) points dominate a Table 11 point (its
     per-actuator loss doubled for the whole machine)."""
     t = TABLE11[point]
-    m, load, loss = t["mass"], t["load"], 2 * t["loss"]
-    return sum(a <= m and b >= load and c <= loss and (a < m or b > load or c < loss)
-               for a, b, c in points)  # fmt: skip
+    pub = _ch9((t["mass"], t["load"], 2 * t["loss"]))
+    return sum(_dominates(_ch9(p), pub) for p in points)
 
 
 def front_report(run_dir: str) -> None:
     """Print the front and archive of a ch. 9 run against Table 11."""
     import csv
-    import sqlite3
 
     d = Path(run_dir)
     with open(d / "pareto.csv", newline="") as f:
         front = [(float(r["mass"]), float(r["static_load"]), float(r["power_loss"]))
                  for r in csv.DictReader(f)]  # fmt: skip
-    with sqlite3.connect(d / "evaluations.sqlite") as con:
-        feas = [tuple(json.loads(o)) for (o,) in
-                con.execute("SELECT objectives FROM evaluations WHERE cv <= 0")]  # fmt: skip
-    archive = [p for p in feas if not any(
-        q[0] <= p[0] and q[1] >= p[1] and q[2] <= p[2] and q != p for q in feas)]  # fmt: skip
+    archive = [(a["objectives"]["mass"], a["objectives"]["static_load"],
+                a["objectives"]["power_loss"]) for a in archive_designs(d)]  # fmt: skip
     for label, pts in (("front", front), ("archive", archive)):
         loads = [p[1] for p in pts]
         masses = [p[0] for p in pts]

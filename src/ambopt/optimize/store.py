@@ -159,9 +159,7 @@ class Store:
         self.db.commit()
 
     def _damaged(self, what: str, exc: BaseException) -> StoreError:
-        return StoreError(f"{self.path}: damaged ({what} cannot be read: "
-                          f"{type(exc).__name__}: {exc}); it was left as it is: move it away "
-                          "or give another --out")  # fmt: skip
+        return _damaged(self.path, what, exc)
 
     def get_many(self, keys: list[str]) -> dict[str, Evaluation]:
         """Stored evaluations of the given keys (StoreError naming a record that cannot be
@@ -271,9 +269,15 @@ def _check_records(path: Path, con: sqlite3.Connection) -> None:
             json.loads(data)
     except (ValueError, TypeError, UnicodeDecodeError, sqlite3.DatabaseError) as exc:
         what = key if key == "a checkpoint" else f"the record of design {key}"
-        raise StoreError(f"{path}: damaged ({what} cannot be read: {type(exc).__name__}: "
-                         f"{exc}); it was left as it is: move it away or give another --out"
-                         ) from None  # fmt: skip
+        raise _damaged(path, what, exc) from None
+
+
+def _damaged(path: Path, what: str, exc: BaseException) -> StoreError:
+    """The refusal of a store with a part that cannot be read (the file left as it is)."""
+    return StoreError(
+        f"{path}: damaged ({what} cannot be read: {type(exc).__name__}: {exc}); it was left "
+        "as it is: move it away or give another --out"
+    )
 
 
 def _acquire(lock_path: Path):
